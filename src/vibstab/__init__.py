@@ -1,0 +1,56 @@
+"""vibstab: exact feedback-gain limits of active vibration control loops.
+
+A single-degree-of-freedom plant under direct acceleration, velocity or
+displacement feedback, with real instrumentation (high-pass filters, leaky
+integrators, low-pass filters, delays, general rational blocks), after
+Brennan, Elliott et al., "Instabilities due to instrumentation phase-lead and
+phase-lag in the feedback control of a simple vibrating system".
+"""
+
+from __future__ import annotations
+
+from .approximations import (
+    Approximation,
+    eq6a,
+    eq6b,
+    paper_approximation,
+    table1_2,
+    table3,
+)
+from .blocks import Block, Delay, HighPass, LeakyIntegrator, LowPass, Rational
+from .errors import CannotAssessError, ModelError, ParameterError, VibstabError
+from .limits import Crossing, StabilityLimits, stability_limits
+from .loop import Loop, make_loop, make_physical_loop
+from .margins import Margins, margins
+from .plant import Plant
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Approximation",
+    "Block",
+    "CannotAssessError",
+    "Crossing",
+    "Delay",
+    "HighPass",
+    "LeakyIntegrator",
+    "Loop",
+    "LowPass",
+    "Margins",
+    "ModelError",
+    "ParameterError",
+    "Plant",
+    "Rational",
+    "StabilityLimits",
+    "VibstabError",
+    "__version__",
+    "eq6a",
+    "eq6b",
+    "make_loop",
+    "make_physical_loop",
+    "margins",
+    "paper_approximation",
+    "stability_limits",
+    "table1_2",
+    "table3",
+]

@@ -1,0 +1,304 @@
+"""Factor-by-factor evaluation of an analytic open loop.
+
+``L0(j w) = k prod(j w - z_i) / prod(j w - p_i) exp(-j 2 pi tau w)``.
+
+Each factor's phase ``angle(j w - z)`` is continuous and monotone in ``w``
+(increasing for ``Re z < 0``, decreasing for ``Re z > 0``), so the unwrapped phase
+of the loop is a signed sum of monotone functions. That gives exact bounds on the
+phase range and on the phase rate over any interval, which is what makes the
+bracketing search in :mod:`vibstab._crossings` unable to miss a crossing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._types import ComplexArray, FloatArray
+
+_HALF_PI = 0.5 * math.pi
+
+
+@dataclass(frozen=True)
+class Factors:
+    """Zeros, poles, gain constant and delay of an analytic loop."""
+
+    zeros: ComplexArray
+    poles: ComplexArray
+    k: float
+    tau: float
+
+    @property
+    def roots(self) -> ComplexArray:
+        """All zeros and poles."""
+        return np.concatenate([self.zeros, self.poles])
+
+    @property
+    def signs(self) -> FloatArray:
+        """+1 for zeros, -1 for poles, in the order of :attr:`roots`."""
+        return np.concatenate([np.ones(self.zeros.size), -np.ones(self.poles.size)])
+
+    @property
+    def relative_degree(self) -> int:
+        """Number of poles minus number of zeros."""
+        return int(self.poles.size - self.zeros.size)
+
+    # --- per-factor functions, shape (n_roots, n_w) -------------------------------
+    def _angle_parts(self, w: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Each factor's angle as ``q pi/2 + r`` with integer ``q`` and a small ``r``.
+
+        Splitting off the quarter turns keeps the residual accurate to a few ulps
+        of itself, so phase differences near a level are not lost to rounding of
+        terms close to pi/2.
+        """
+        r = self.roots[:, None]
+        a, b = r.real, r.imag
+        x = w[None, :] - b
+        ax = np.abs(x)
+        left = a < 0.0
+        # a < 0: angle = atan2(x, -a) = sign(x) (pi/2 - atan2(-a, |x|))
+        # a > 0: angle = pi - atan2(x, a) = pi - sign(x) (pi/2 - atan2(a, |x|))
+        sgn = np.where(x >= 0.0, 1.0, -1.0)
+        small = np.arctan2(np.abs(a), ax)
+        q = np.where(left, sgn, 2.0 - sgn)
+        res = np.where(left, -sgn * small, sgn * small)
+        axis = a == 0.0
+        if np.any(axis):
+            q = np.where(axis, np.where((b == 0.0) | (x > 0.0), 1.0, -1.0), q)
+            res = np.where(axis, 0.0, res)
+        return np.asarray(q, dtype=float), np.asarray(res, dtype=float)
+
+    def _angles(self, w: FloatArray) -> FloatArray:
+        q, res = self._angle_parts(w)
+        return np.asarray(q * _HALF_PI + res, dtype=float)
+
+    def _rates(self, w: FloatArray) -> FloatArray:
+        r = self.roots[:, None]
+        a, b = r.real, r.imag
+        x = w[None, :] - b
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = np.where(a == 0.0, 0.0, -a / (x * x + a * a))
+        return np.asarray(out, dtype=float)
+
+    # --- loop functions ------------------------------------------------------------
+    def phase_parts(self, w: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Unwrapped phase as ``Q pi/2 + R`` with integer ``Q`` (see :meth:`_angle_parts`)."""
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        q0 = 0.0 if self.k > 0 else 2.0
+        if self.roots.size:
+            q, res = self._angle_parts(w)
+            Q = q0 + self.signs @ q
+            R = self.signs @ res
+        else:
+            Q = np.full(w.shape, q0)
+            R = np.zeros(w.shape)
+        return np.asarray(Q, dtype=float), np.asarray(R - 2.0 * math.pi * self.tau * w, dtype=float)
+
+    def phase(self, w: FloatArray) -> FloatArray:
+        """Unwrapped phase of ``L0(j w)`` in radians (continuous in ``w >= 0``)."""
+        Q, R = self.phase_parts(w)
+        return np.asarray(Q * _HALF_PI + R, dtype=float)
+
+    def phase_offset(self, w: FloatArray, level_quarters: int) -> FloatArray:
+        """``phase(w) - level_quarters * pi/2``, computed without cancellation."""
+        Q, R = self.phase_parts(w)
+        return np.asarray((Q - level_quarters) * _HALF_PI + R, dtype=float)
+
+    def dphase(self, w: FloatArray) -> FloatArray:
+        """Derivative of :meth:`phase` with respect to ``w``."""
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        rates = self.signs @ self._rates(w) if self.roots.size else np.zeros_like(w)
+        return np.asarray(rates - 2.0 * math.pi * self.tau, dtype=float)
+
+    def logmag(self, w: FloatArray) -> FloatArray:
+        """Natural logarithm of ``|L0(j w)|``."""
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        if not self.roots.size:
+            return np.full(w.shape, math.log(abs(self.k)))
+        with np.errstate(divide="ignore"):
+            logs = np.log(np.abs(1j * w[None, :] - self.roots[:, None]))
+        return np.asarray(math.log(abs(self.k)) + self.signs @ logs, dtype=float)
+
+    def dlogmag(self, w: FloatArray) -> FloatArray:
+        """Derivative of :meth:`logmag` with respect to ``w``."""
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        if not self.roots.size:
+            return np.zeros_like(w)
+        r = self.roots[:, None]
+        x = w[None, :] - r.imag
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d = x / (x * x + r.real**2)
+        return np.asarray(self.signs @ d, dtype=float)
+
+    def value(self, w: FloatArray) -> ComplexArray:
+        """``L0(j w)`` from magnitude and phase."""
+        return np.asarray(np.exp(self.logmag(w) + 1j * self.phase(w)))
+
+    # --- limits ----------------------------------------------------------------------
+    @property
+    def zeros_at_origin(self) -> int:
+        """Number of zeros at ``p = 0``."""
+        return int(np.count_nonzero(self.zeros == 0.0))
+
+    def value_at_zero(self) -> complex:
+        """``L0(0)`` (the limit ``w -> 0+``; real for real coefficients)."""
+        if self.zeros_at_origin:
+            return 0.0j
+        return complex(self.k * np.prod(-self.zeros) / np.prod(-self.poles))
+
+    def magnitude_at_infinity(self) -> float:
+        """``lim |L0(j w)|`` as ``w -> infinity`` (0, a finite value, or ``inf``)."""
+        rd = self.relative_degree
+        if rd > 0:
+            return 0.0
+        if rd < 0:
+            return math.inf
+        return abs(self.k)
+
+    def phase_at_infinity(self) -> float:
+        """Limit of the rational part's phase as ``w -> infinity``."""
+        base = 0.0 if self.k > 0 else math.pi
+        return base - self.relative_degree * _HALF_PI
+
+    # --- exact bounds on an interval ---------------------------------------------------
+    def _factor_increments(self, w1: float, w2: float) -> FloatArray:
+        """Absolute phase change of each factor over ``[w1, w2]`` (``w2`` may be inf)."""
+        if not self.roots.size:
+            return np.zeros(0)
+        a1 = self._angles(np.array([w1]))[:, 0]
+        if math.isinf(w2):
+            a2 = np.full(self.roots.size, _HALF_PI)
+        else:
+            a2 = self._angles(np.array([w2]))[:, 0]
+        return np.asarray(np.abs(a2 - a1))
+
+    def _factor_direction(self) -> FloatArray:
+        """+1 where a factor's contribution to the phase increases with ``w``, -1 otherwise."""
+        a = self.roots.real
+        d = np.where(a < 0.0, 1.0, np.where(a > 0.0, -1.0, 1.0))
+        return np.asarray(self.signs * d)
+
+    def phase_range(self, w1: float, w2: float, ph1: float, ph2: float) -> tuple[float, float]:
+        """Exact enclosure of the phase over ``[w1, w2]`` given its end values."""
+        inc = self._factor_increments(w1, w2)
+        d = self._factor_direction()
+        up = float(np.sum(inc[d > 0]))
+        down = float(np.sum(inc[d < 0]))
+        if self.tau:
+            down += math.inf if math.isinf(w2) else 2.0 * math.pi * self.tau * (w2 - w1)
+        lo = max(ph1 - down, ph2 - up) if math.isfinite(ph2) else ph1 - down
+        hi = min(ph1 + up, ph2 + down) if math.isfinite(ph2) else ph1 + up
+        return lo, hi
+
+    def rate_bounds(self, w1: float, w2: float) -> tuple[float, float]:
+        """Exact bounds ``(min, max)`` of the phase rate over the finite interval ``[w1, w2]``."""
+        if not self.roots.size:
+            r = -2.0 * math.pi * self.tau
+            return r, r
+        a = self.roots.real
+        b = self.roots.imag
+        nearest = np.clip(b, w1, w2)
+        far = np.where(np.abs(w1 - b) > np.abs(w2 - b), w1, w2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            big = np.where(a == 0.0, 0.0, np.abs(a) / ((nearest - b) ** 2 + a * a))
+            small = np.where(a == 0.0, 0.0, np.abs(a) / ((far - b) ** 2 + a * a))
+        jump = (a == 0.0) & (b != 0.0) & (b >= w1) & (b <= w2)
+        if np.any(jump):
+            return -math.inf, math.inf
+        d = self._factor_direction()
+        lo = float(np.sum(np.where(d > 0, small, -big))) - 2.0 * math.pi * self.tau
+        hi = float(np.sum(np.where(d > 0, big, -small))) - 2.0 * math.pi * self.tau
+        return lo, hi
+
+    def magnitude_bound_above(self, w0: float) -> float:
+        """An upper bound of ``|L0(j w)|`` for all ``w >= w0``; needs a proper loop.
+
+        For ``w0 > max |p_i|``, ``|L0| <= |k| prod(w + |z_i|) / prod(w - |p_i|)``,
+        which decreases in ``w`` when the loop is proper, so its value at ``w0``
+        bounds the tail. Returns ``inf`` if ``w0`` is too small for the bound.
+        """
+        rmax = float(np.max(np.abs(self.poles))) if self.poles.size else 0.0
+        if w0 <= rmax or self.relative_degree < 0:
+            return math.inf
+        num = np.sum(np.log(w0 + np.abs(self.zeros))) if self.zeros.size else 0.0
+        den = np.sum(np.log(w0 - np.abs(self.poles))) if self.poles.size else 0.0
+        return float(abs(self.k) * math.exp(num - den))
+
+    def scales(self) -> FloatArray:
+        """Characteristic frequencies: moduli of the nonzero roots."""
+        m = np.abs(self.roots)
+        return np.asarray(m[m > 0.0])
+
+    def _squared_magnitude(self) -> tuple[np.polynomial.Polynomial, np.polynomial.Polynomial]:
+        """``|L0(j w)|^2`` as numerator and denominator polynomials in ``w``."""
+        P = np.polynomial.Polynomial
+        num = P([abs(self.k) ** 2])
+        for z in self.zeros:
+            num = num * P([abs(z) ** 2, -2.0 * z.imag, 1.0])
+        den = P([1.0])
+        for q in self.poles:
+            den = den * P([abs(q) ** 2, -2.0 * q.imag, 1.0])
+        return num, den
+
+    def magnitude_crossings(self, magnitude: float) -> list[float]:
+        """Every ``w > 0`` with ``|L0(j w)| = magnitude``: polynomial roots, then polished."""
+        from scipy.optimize import brentq
+
+        num, den = self._squared_magnitude()
+        poly = (num - den * magnitude**2).trim()
+        if poly.degree() < 1:
+            return []
+        target = math.log(magnitude)
+        out: list[float] = []
+
+        def g(w: float) -> float:
+            return float(self.logmag(np.array([w]))[0]) - target
+
+        for r in sorted(x.real for x in poly.roots() if x.real > 0 and abs(x.imag) <= 1e-6 * abs(x)):
+            g0 = g(r)
+            root: float | None = r if g0 == 0.0 else None
+            delta = 1e-10
+            while root is None and delta < 0.5:
+                lo, hi = r / (1.0 + delta), r * (1.0 + delta)
+                if g(lo) * g0 <= 0.0:
+                    root = float(brentq(g, lo, r, xtol=1e-300, rtol=8.9e-16))
+                elif g(hi) * g0 <= 0.0:
+                    root = float(brentq(g, r, hi, xtol=1e-300, rtol=8.9e-16))
+                delta *= 10.0
+            if root is not None and not any(abs(root - x) <= 1e-12 * x for x in out):
+                out.append(root)
+        return sorted(out)
+
+    def last_magnitude_turn(self) -> float:
+        """Largest ``w > 0`` where ``|L0(j w)|`` has a stationary point (0 if none).
+
+        ``|L0(j w)|^2`` is a ratio of even polynomials in ``w``; beyond the largest
+        real root of the numerator of its derivative it is monotone.
+        """
+        num, den = self._squared_magnitude()
+        crit = (num.deriv() * den - num * den.deriv()).trim()
+        if crit.degree() < 1:
+            return 0.0
+        roots = crit.roots()
+        real = [r.real for r in roots if r.real > 0.0 and abs(r.imag) <= 1e-6 * abs(r)]
+        return float(max(real)) if real else 0.0
+
+    def rate_negative_from(self, w0: float) -> float:
+        """A frequency ``>= w0`` beyond which the phase rate is provably negative.
+
+        Needs a delay (``tau > 0``); returns ``inf`` if none is found.
+        """
+        d = self._factor_direction()
+        a = self.roots.real[d > 0]
+        b = self.roots.imag[d > 0]
+        w = max(w0, 1e-300)
+        for _ in range(400):
+            dist = np.where(b >= w, 0.0, w - b)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                up = np.where(a == 0.0, 0.0, np.abs(a) / (dist**2 + a**2))
+            if float(np.sum(up)) < 2.0 * math.pi * self.tau:
+                return w
+            w *= 2.0
+        return math.inf

@@ -1,0 +1,195 @@
+"""``vibstab limit``: the exact stability limits of one loop."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Any
+
+from .. import _validate as v
+from .._types import QUANTITIES
+from ..errors import ParameterError
+from ..limits import StabilityLimits, stability_limits
+from ..loop import Loop, make_loop, make_physical_loop
+from . import _args
+
+
+def register(sub: Any) -> None:
+    """Add the ``limit`` subcommand."""
+    p = sub.add_parser(
+        "limit",
+        help="exact max gain, critical frequency and stable gain intervals of one loop",
+        description=(
+            "Exact stability limits of direct feedback around an SDOF plant with real "
+            "instrumentation. Non-dimensional form: --zeta with --alpha/--lowpass/--delay; "
+            "physical form: --mass, --stiffness, --damping with --highpass-hz/--lowpass-hz/"
+            "--delay-s."
+        ),
+    )
+    p.add_argument("--feedback", required=True, metavar="{acceleration,velocity,displacement}")
+    nd = p.add_argument_group("non-dimensional form")
+    nd.add_argument("--zeta", metavar="Z", help="damping ratio, > 0")
+    nd.add_argument("--highpass", metavar="N", help="number of identical high-pass filters")
+    nd.add_argument("--alpha", metavar="A[,A2,...]",
+                    help="omega_n/omega_c: one value with --highpass N, or one per filter")
+    nd.add_argument("--lowpass", metavar="B1[,B2,...]", help="beta = omega_lp/omega_n per filter")
+    nd.add_argument("--delay", metavar="TAU", help="normalised delay tau = T/T_n")
+    ph = p.add_argument_group("physical form (SI)")
+    ph.add_argument("--mass", metavar="KG")
+    ph.add_argument("--stiffness", metavar="N_PER_M")
+    ph.add_argument("--damping", metavar="NS_PER_M")
+    ph.add_argument("--highpass-hz", metavar="F1[,F2,...]", help="high-pass corners in Hz")
+    ph.add_argument("--lowpass-hz", metavar="F1[,F2,...]", help="low-pass corners in Hz")
+    ph.add_argument("--delay-s", metavar="T", help="delay in seconds")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def loop_from_args(args: argparse.Namespace) -> Loop:
+    """Build the loop that the arguments describe, validating every value."""
+    feedback = v.choice("--feedback", args.feedback, QUANTITIES)
+    physical = [args.mass, args.stiffness, args.damping]
+    nondim = [args.zeta, args.alpha, args.highpass, args.lowpass, args.delay]
+    if any(x is not None for x in physical):
+        if any(x is not None for x in nondim):
+            raise ParameterError(
+                "--zeta/--alpha/--highpass/--lowpass/--delay", "given",
+                "absent in the physical form (use --highpass-hz, --lowpass-hz, --delay-s)",
+            )
+        for name, x in zip(("--mass", "--stiffness", "--damping"), physical, strict=True):
+            if x is None:
+                raise ParameterError(name, None, "a finite number > 0", "the physical form needs it")
+        return make_physical_loop(
+            feedback,
+            v.positive("--mass", args.mass),
+            v.positive("--stiffness", args.stiffness),
+            v.positive("--damping", args.damping),
+            highpass_hz=_args.number_list("--highpass-hz", args.highpass_hz, v.positive),
+            lowpass_hz=_args.number_list("--lowpass-hz", args.lowpass_hz, v.positive),
+            delay_s=_args.number("--delay-s", args.delay_s, v.nonnegative) or 0.0,
+        )
+    if any(x is not None for x in (args.highpass_hz, args.lowpass_hz, args.delay_s)):
+        raise ParameterError("--highpass-hz/--lowpass-hz/--delay-s", "given",
+                             "used with --mass, --stiffness and --damping")
+    if args.zeta is None:
+        raise ParameterError("--zeta", None, "a finite number > 0",
+                             "give --zeta, or --mass, --stiffness and --damping")
+    zeta = v.as_float("--zeta", args.zeta)
+    if not (math.isfinite(zeta) and zeta > 0.0):
+        raise ParameterError("--zeta", args.zeta, "a finite number > 0",
+                             "zeta = 0 puts open-loop poles on the imaginary axis")
+    n = _args.count("--highpass", args.highpass)
+    alphas = _args.number_list("--alpha", args.alpha, v.positive)
+    if n is not None:
+        if n > 0 and len(alphas) != 1:
+            raise ParameterError("--alpha", args.alpha, "one number > 0 with --highpass N")
+        alphas = alphas * n
+    return make_loop(
+        feedback,
+        zeta,
+        alphas=alphas,
+        lowpass=_args.number_list("--lowpass", args.lowpass, v.positive),
+        delay=_args.number("--delay", args.delay, v.nonnegative) or 0.0,
+    )
+
+
+def _num(x: float | None) -> float | None:
+    return None if x is None or not math.isfinite(x) else x
+
+
+def to_json(lim: StabilityLimits, loop: Loop) -> dict[str, Any]:
+    """The JSON object of ``vibstab limit --json`` (the CLI contract)."""
+    approx = lim.approximation
+    out: dict[str, Any] = {
+        "feedback": lim.feedback,
+        "gain_unit": lim.gain_unit,
+        "zeta": loop.plant.zeta,
+        "chain": [b.label() for b in loop.chain],
+        "stable_for_all_gains": lim.stable_for_all_gains,
+        "max_gain": _num(lim.max_gain),
+        "critical_frequency": _num(lim.critical_frequency),
+        "stable_gain_intervals": [[lo, _num(hi)] for lo, hi in lim.stable_gain_intervals],
+        "crossings": [
+            {"frequency": c.frequency, "real": c.real, "direction": c.direction}
+            for c in lim.crossings
+        ],
+        "method": lim.method,
+        "accuracy": lim.accuracy,
+        "gain_checked_up_to": _num(lim.gain_checked_up_to),
+        "approximation": None,
+    }
+    if lim.feedback == "velocity" and lim.max_gain is not None:
+        out["max_gain_g_per_c"] = lim.max_gain / loop.plant.zeta
+    if approx is not None:
+        out["approximation"] = {
+            "max_gain": getattr(approx, "max_gain", None),
+            "critical_frequency": getattr(approx, "critical_frequency", None),
+            "stable_for_all_gains": getattr(approx, "stable_for_all_gains", None),
+            "source": getattr(approx, "source", None),
+            "assumptions": getattr(approx, "assumptions", None),
+        }
+    if loop.plant.is_physical:
+        out["si_unit"] = loop.si_unit
+        out["natural_frequency_hz"] = loop.plant.natural_frequency_hz
+        out["max_gain_si"] = _num(lim.max_gain_si)
+        out["critical_frequency_hz"] = _num(lim.critical_frequency_hz)
+    return out
+
+
+def _fmt(x: float | None, unit: str = "") -> str:
+    if x is None:
+        return "none"
+    if math.isinf(x):
+        return "infinity"
+    return f"{x:.10g}{(' ' + unit) if unit else ''}"
+
+
+def _rel(exact: float | None, approx: float | None) -> str:
+    if exact is None or approx is None or exact == 0 or not math.isfinite(exact):
+        return ""
+    return f"  (paper {approx:.6g}, {100.0 * (approx - exact) / exact:+.3g} %)"
+
+
+def to_text(lim: StabilityLimits, loop: Loop) -> str:
+    """A short readable table of the limits."""
+    approx = lim.approximation
+    a_gain = getattr(approx, "max_gain", None)
+    a_freq = getattr(approx, "critical_frequency", None)
+    rows = [
+        f"loop                  {loop.describe()}",
+        f"gain unit             {lim.gain_unit}",
+        f"stable for all gains  {'yes' if lim.stable_for_all_gains else 'no'}",
+        f"max gain              {_fmt(lim.max_gain)}{_rel(lim.max_gain, a_gain)}",
+        f"critical frequency    {_fmt(lim.critical_frequency)} (Omega)"
+        f"{_rel(lim.critical_frequency, a_freq)}",
+    ]
+    if loop.plant.is_physical:
+        rows.append(f"max gain (SI)         {_fmt(lim.max_gain_si, loop.si_unit)}")
+        rows.append(f"critical frequency    {_fmt(lim.critical_frequency_hz, 'Hz')}")
+    ivs = ", ".join(f"({lo:.6g}, {_fmt(hi)})" for lo, hi in lim.stable_gain_intervals) or "none"
+    rows.append(f"stable gain intervals {ivs}")
+    if approx is not None:
+        rows.append(f"paper's formula       {getattr(approx, 'source', '')}: "
+                    f"{getattr(approx, 'assumptions', '')}")
+    rows.append(f"method                {lim.method}, estimated relative error {lim.accuracy:.1e}")
+    if lim.crossings:
+        rows.append("crossings of the negative real axis:")
+        rows.append("    Omega            Re L0             direction  gain")
+        for c in lim.crossings[:12]:
+            rows.append(f"    {c.frequency:<16.10g} {c.real:<17.10g} {c.direction:+d}         "
+                        f"{c.gain:.10g}")
+        if len(lim.crossings) > 12:
+            rows.append(f"    ... {len(lim.crossings) - 12} more (use --json)")
+    return "\n".join(rows)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``vibstab limit``."""
+    loop = loop_from_args(args)
+    lim = stability_limits(loop)
+    if args.json:
+        print(json.dumps(to_json(lim, loop), indent=2))
+    else:
+        print(to_text(lim, loop))
+    return 0

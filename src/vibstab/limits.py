@@ -1,0 +1,365 @@
+"""Exact stability limits of a feedback loop.
+
+For a stable open loop (``P = 0``) the closed loop at gain ``g > 0`` is stable
+if and only if ``L0(j Omega)``, over the whole Nyquist contour, does not encircle
+``-1/g``. The winding number about a point ``x < 0`` of the real axis is counted
+from the crossings of the ray ``(-inf, x)``: each crossing at ``0 < Omega < inf``
+counts twice (the negative frequencies mirror it), a crossing at ``Omega = 0`` or
+``Omega = inf`` once, with sign +1 when the phase increases through it
+(counter-clockwise). The gains between consecutive crossings where the count is
+zero are the stable gain intervals.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _crossings as cx
+from ._factors import Factors
+from .errors import ModelError
+from .loop import Loop
+
+_PI = math.pi
+_EPS = float(np.finfo(float).eps)
+GAIN_CHECK_FACTOR = 10.0
+"""With a delay, gains up to this multiple of the max gain are analysed exactly."""
+MAX_TAIL_WINDOWS = 20000
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """A crossing of the negative real axis by ``L0(j Omega)``.
+
+    Attributes
+    ----------
+    frequency : float
+        Normalised frequency ``Omega`` (0 or ``inf`` for the limits).
+    real : float
+        ``Re L0`` at the crossing (< 0).
+    direction : int
+        +1 if the locus crosses counter-clockwise (phase increasing with
+        frequency, ``Im L0`` going from + to -), -1 if clockwise.
+    """
+
+    frequency: float
+    real: float
+    direction: int
+
+    @property
+    def gain(self) -> float:
+        """The normalised gain that puts ``-1/g`` on this crossing: ``-1/real``."""
+        return -1.0 / self.real
+
+
+@dataclass(frozen=True)
+class StabilityLimits:
+    """Exact stability limits of a loop, at all positive gains.
+
+    Attributes
+    ----------
+    feedback, gain_unit : str
+        The fed-back quantity and the unit of all gains here.
+    crossings : tuple of Crossing
+        Crossings of the negative real axis at ``0 < Omega < inf``, by frequency.
+    stable_gain_intervals : tuple of (float, float or None)
+        Open intervals of normalised gain with a stable closed loop; ``None`` as the
+        upper end means unbounded.
+    max_gain : float or None
+        Upper end of the stable interval that starts at 0 (None if unbounded).
+    critical_frequency : float or None
+        ``Omega`` at which the loop goes unstable at ``max_gain``.
+    stable_for_all_gains : bool
+        Whether every gain > 0 gives a stable closed loop.
+    method : str
+        ``"polynomial-roots"`` or ``"bracketing"``.
+    accuracy : float
+        Estimated relative error of ``max_gain`` and ``critical_frequency``.
+    gain_checked_up_to : float or None
+        For loops with a delay: intervals are exact for gains below this value and
+        the tail of the locus above it was not enumerated. None when complete.
+    low_frequency_limit : complex
+        ``L0(j0)``.
+    high_frequency_magnitude : float
+        ``lim |L0(j Omega)|`` as ``Omega -> inf``.
+    approximation : Approximation or None
+        The paper's closed form for this set-up, if the loop matches one.
+    """
+
+    feedback: str
+    gain_unit: str
+    crossings: tuple[Crossing, ...]
+    stable_gain_intervals: tuple[tuple[float, float | None], ...]
+    max_gain: float | None
+    critical_frequency: float | None
+    stable_for_all_gains: bool
+    method: str
+    accuracy: float
+    gain_checked_up_to: float | None
+    low_frequency_limit: complex
+    high_frequency_magnitude: float
+    approximation: object | None = None
+    loop: Loop | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def max_gain_si(self) -> float | None:
+        """Max gain in SI units (kg, N s/m or N/m); needs a physical plant."""
+        if self.max_gain is None or self.loop is None:
+            return None
+        return self.loop.gain_to_si(self.max_gain)
+
+    @property
+    def critical_frequency_hz(self) -> float | None:
+        """Critical frequency in Hz; needs a physical plant."""
+        if self.critical_frequency is None or self.loop is None:
+            return None
+        return self.loop.frequency_to_hz(self.critical_frequency)
+
+    def is_stable(self, gain: float) -> bool:
+        """Whether the closed loop is stable at normalised gain ``gain``."""
+        return any(lo < gain and (hi is None or gain < hi) for lo, hi in self.stable_gain_intervals)
+
+
+def _factors(loop: Loop) -> Factors:
+    if not loop.is_analytic:
+        raise ModelError(
+            "this loop has non-analytic (measured) blocks: use the measured-data analysis"
+        )
+    z, p, k = loop.zpk()
+    return Factors(zeros=z, poles=p, k=k, tau=loop.tau)
+
+
+def _direction(f: Factors, w: float) -> int:
+    d = float(f.dphase(np.array([w]))[0])
+    return 1 if d > 0 else (-1 if d < 0 else 0)
+
+
+def _is_level(phase: float) -> bool:
+    m = round((phase / _PI - 1.0) / 2.0)
+    return abs(phase - (2 * m + 1) * _PI) <= 1e-12 * max(1.0, abs(phase))
+
+
+@dataclass
+class _Events:
+    """Breakpoints of the winding number as a function of gain."""
+
+    items: list[tuple[float, float, int, float]] = field(default_factory=list)
+    # (gain, weight, index into crossings or -1, frequency)
+
+    def add(self, gain: float, weight: float, frequency: float) -> None:
+        self.items.append((gain, weight, -1, frequency))
+
+    def intervals(
+        self, cap: float | None
+    ) -> tuple[tuple[tuple[float, float | None], ...], float | None, float | None]:
+        """Stable intervals, the max gain and its frequency."""
+        items = sorted(self.items, key=lambda t: t[0])
+        intervals: list[tuple[float, float | None]] = []
+        winding = 0.0
+        start: float | None = 0.0
+        max_gain: float | None = None
+        crit: float | None = None
+        i = 0
+        while i < len(items):
+            g = items[i][0]
+            j = i
+            total = 0.0
+            freq = items[i][3]
+            while j < len(items) and items[j][0] <= g * (1.0 + 1e-13):
+                total += items[j][1]
+                j += 1
+            if cap is not None and g >= cap:
+                break
+            before = winding
+            winding += total
+            if before == 0.0 and winding != 0.0:
+                if start is not None and start < g:
+                    intervals.append((start, g))
+                if max_gain is None and start == 0.0:
+                    max_gain, crit = g, freq
+                start = None
+            elif before != 0.0 and winding == 0.0:
+                start = g
+            i = j
+        if start is not None:
+            intervals.append((start, cap))
+            if start == 0.0:
+                max_gain, crit = cap, (None if cap is None else math.inf)
+        return tuple(intervals), max_gain, crit
+
+
+def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
+    """Compute the exact stability limits of ``loop`` over all positive gains.
+
+    Parameters
+    ----------
+    loop : Loop
+        The loop; its blocks must be analytic (rational, delay).
+    method : {"auto", "polynomial-roots", "bracketing"}
+        ``"auto"`` uses polynomial roots for rational loops and bracketing with a
+        delay.
+
+    Returns
+    -------
+    StabilityLimits
+
+    Notes
+    -----
+    Rational loops: the crossings are the real positive roots of
+    ``Im[N(j Omega) D(-j Omega)]``, polished to full precision on the unwrapped
+    phase (computed factor by factor). Loops with a delay: recursive subdivision
+    with exact enclosures of the phase and of its rate over each interval (each
+    factor's phase is monotone), then Brent's method; the tail of the locus is
+    followed until ``|L0|`` is provably below ``1/(10 g_max)``. If ``|L0|`` tends to
+    ``M > 0`` at high frequency with a delay (acceleration feedback without a
+    low-pass), all gains ``>= 1/M`` are unstable (the closed loop is of neutral type).
+
+    Examples
+    --------
+    Eq. (6a): acceleration feedback with one high-pass filter.
+
+    >>> from vibstab import make_loop
+    >>> lim = stability_limits(make_loop("acceleration", 0.05, highpass=1, alpha=10.0))
+    >>> round(lim.max_gain, 12), round(2 * 0.05 * 10 * (1 + 2 * 0.05 / 10 + 1 / 100), 12)
+    (1.111, 1.111)
+    """
+    from .approximations import paper_approximation
+
+    f = _factors(loop)
+    if method == "auto":
+        method = "polynomial-roots" if f.tau == 0.0 else "bracketing"
+    if method not in ("polynomial-roots", "bracketing"):
+        raise ModelError(f"unknown method {method!r}")
+    if method == "polynomial-roots" and f.tau != 0.0:
+        raise ModelError("polynomial-roots needs a rational loop (no delay)")
+    if f.relative_degree < 0:
+        raise ModelError("the open loop is improper")
+
+    scales = f.scales()
+    smin = float(scales.min()) if scales.size else 1.0
+    smax = float(scales.max()) if scales.size else 1.0
+    m_inf = f.magnitude_at_infinity()
+    checked: float | None = None
+
+    if method == "polynomial-roots":
+        freqs = cx.polynomial_crossings(f)
+    else:
+        w_lo = 1e-4 * smin
+        w_hi = max(10.0 * smax, 2.0 / f.tau) if f.tau else 1e4 * smax
+        freqs = cx.low_tail_crossings(f, w_lo) + cx.bracketed_crossings(f, w_lo, w_hi)
+        if f.tau:
+            tail, checked = _tail(f, w_hi, freqs)
+        else:
+            tail = _rational_tail(f, w_hi)
+        freqs += tail
+
+    crossings: list[Crossing] = []
+    accuracy = 4.0 * _EPS * max(1, f.roots.size)
+    events = _Events()
+    for w in sorted(freqs):
+        if not (w > 0.0 and math.isfinite(w)):
+            continue
+        mag = math.exp(float(f.logmag(np.array([w]))[0]))
+        if mag == 0.0:
+            continue
+        d = _direction(f, w)
+        crossings.append(Crossing(frequency=w, real=-mag, direction=d))
+        events.add(1.0 / mag, 2.0 * d, w)
+        slope = abs(w * float(f.dlogmag(np.array([w]))[0]))
+        accuracy = max(accuracy, (1.0 + slope) * cx._RTOL + 4.0 * _EPS * f.roots.size)
+
+    l_zero = f.value_at_zero()
+    if l_zero.real < 0.0:
+        events.add(-1.0 / l_zero.real, float(_direction(f, 0.0)), 0.0)
+    if f.tau == 0.0 and m_inf > 0.0 and _is_level(f.phase_at_infinity()):
+        w_big = 1e8 * smax
+        events.add(1.0 / m_inf, float(_direction(f, w_big)), math.inf)
+    if f.tau > 0.0 and m_inf > 0.0:
+        events.add(1.0 / m_inf, -math.inf, math.inf)
+
+    intervals, max_gain, crit = events.intervals(checked)
+    stable_all = max_gain is None and checked is None
+    return StabilityLimits(
+        feedback=loop.feedback,
+        gain_unit=loop.gain_unit,
+        crossings=tuple(crossings),
+        stable_gain_intervals=intervals,
+        max_gain=max_gain,
+        critical_frequency=crit,
+        stable_for_all_gains=stable_all,
+        method=method,
+        accuracy=accuracy,
+        gain_checked_up_to=checked,
+        low_frequency_limit=l_zero,
+        high_frequency_magnitude=m_inf,
+        approximation=paper_approximation(loop),
+        loop=loop,
+    )
+
+
+def _tail(f: Factors, w_hi: float, freqs: list[float]) -> tuple[list[float], float | None]:
+    """Crossings above ``w_hi`` for a loop with a delay, until the rest cannot matter.
+
+    Beyond ``w_star`` the magnitude is monotone and every crossing is clockwise, so
+    each later crossing only lowers the winding number. The search stops past
+    ``w_star`` once the winding number is negative for every gain above the last
+    crossing found (every larger gain is then unstable), or, when the magnitude
+    rises towards ``M = lim |L0| > 0``, at once (those crossings lie above ``1/M``,
+    where the neutral-type closed loop is unstable anyway).
+
+    Returns the crossings and None (complete), or the gain up to which the
+    intervals are exact if the window budget ran out.
+    """
+    out: list[float] = []
+    m_inf = f.magnitude_at_infinity()
+    w_star = f.rate_negative_from(max(w_hi, 1.01 * f.last_magnitude_turn()))
+    width = 4.0 / f.tau
+    a = w_hi
+    for _ in range(MAX_TAIL_WINDOWS):
+        if a >= w_star:
+            rising = float(f.dlogmag(np.array([a]))[0]) > 0.0
+            if (rising and m_inf > 0.0) or (out and _unstable_beyond(f, freqs + out, m_inf)):
+                return out, None
+        b = a + max(width, 0.25 * a) if a < w_star else a + width
+        if a < w_star < b:
+            b = w_star
+        cx._search(f, a, b, out)
+        a = b
+    bound = max(float(np.exp(f.logmag(np.array([a]))[0])), f.magnitude_bound_above(a))
+    return out, 1.0 / bound
+
+
+def _unstable_beyond(f: Factors, freqs: list[float], m_inf: float) -> bool:
+    """Whether the winding number from these crossings is nonzero at every gain above the
+    largest crossing gain (the crossing with the smallest ``|L0|``)."""
+    w = np.asarray(freqs)
+    mags = np.exp(f.logmag(w))
+    dirs = np.sign(f.dphase(w))
+    order = np.argsort(1.0 / mags)
+    gains = (1.0 / mags)[order]
+    winding = np.cumsum(2.0 * dirs[order])
+    last = gains[-1]
+    l_zero = f.value_at_zero()
+    total = float(winding[-1])
+    if l_zero.real < 0.0 and -1.0 / l_zero.real > last:
+        return False  # an endpoint event lies beyond; keep it simple and keep searching
+    if m_inf > 0.0 and last >= 1.0 / m_inf:
+        return True
+    return total < 0.0
+
+
+def _rational_tail(f: Factors, w_hi: float) -> list[float]:
+    """Crossings above ``w_hi`` of a rational loop, by the exact phase limit at infinity."""
+    out: list[float] = []
+    ph_inf = f.phase_at_infinity()
+    a = w_hi
+    for _ in range(60):
+        pa = float(f.phase(np.array([a]))[0])
+        lo, hi = f.phase_range(a, math.inf, pa, ph_inf)
+        if not [lev for lev in cx._levels(lo, hi) if abs(lev - ph_inf) > 1e-12]:
+            break
+        cx._search(f, a, 10.0 * a, out)
+        a *= 10.0
+    return out

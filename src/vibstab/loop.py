@@ -1,0 +1,297 @@
+"""The feedback loop: plant, fed-back quantity and instrument chain.
+
+The open loop is ``L(j Omega) = g L0(j Omega)`` with ``g`` the normalised gain
+(``g/m``, ``g/c_crit`` or ``g/k``) and
+
+* acceleration: ``L0 = (j Omega)^2 / D``            (Eq. 4a)
+* velocity:     ``L0 = 2 j Omega / D``              (Eq. 4b with ``2 zeta g/c = 2 g/c_crit``)
+* displacement: ``L0 = 1 / D``                      (Eq. 4c)
+
+times the responses of the chain's blocks, with ``D = 1 - Omega^2 + j 2 zeta Omega``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from . import _validate as v
+from ._types import GAIN_UNITS, QUANTITIES, SI_UNITS, ArrayLike, ComplexArray, FloatArray, Quantity
+from .blocks import Block
+from .errors import ModelError, ParameterError
+from .plant import Plant
+
+_BASE_ZEROS = {"acceleration": 2, "velocity": 1, "displacement": 0}
+_BASE_GAIN = {"acceleration": 1.0, "velocity": 2.0, "displacement": 1.0}
+
+
+@dataclass(frozen=True)
+class Loop:
+    """A direct negative feedback loop around an SDOF plant.
+
+    Parameters
+    ----------
+    plant : Plant
+        The mass-spring-damper system.
+    feedback : {"acceleration", "velocity", "displacement"}
+        The quantity fed back to the actuator (after any integrators).
+    chain : sequence of Block
+        The instrument chain, in signal order. Its leaky integrators explain how
+        the fed-back quantity was obtained from the sensor (see :attr:`sensor`).
+
+    Examples
+    --------
+    Velocity feedback with two identical high-pass filters (Eq. 7):
+
+    >>> from vibstab import HighPass, Loop, Plant
+    >>> loop = Loop(Plant(zeta=0.05), "velocity", (HighPass(100.0), HighPass(100.0)))
+    >>> loop.gain_unit
+    'g/c_crit'
+    """
+
+    plant: Plant
+    feedback: Quantity
+    chain: tuple[Block, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        v.choice("feedback", self.feedback, QUANTITIES)
+        if not isinstance(self.plant, Plant):
+            raise ParameterError("plant", self.plant, "a vibstab.Plant")
+        chain = tuple(self.chain)
+        for i, b in enumerate(chain):
+            if not isinstance(b, Block):
+                raise ParameterError(f"chain[{i}]", b, "a vibstab Block")
+        object.__setattr__(self, "chain", chain)
+        if QUANTITIES.index(self.feedback) < self.integrators:
+            raise ModelError(
+                f"{self.integrators} integrator(s) in the chain cannot yield "
+                f"{self.feedback} feedback from a physical sensor"
+            )
+
+    @classmethod
+    def from_sensor(
+        cls, plant: Plant, sensor: Quantity, chain: Iterable[Block] = ()
+    ) -> Loop:
+        """Build a loop from the sensed quantity; each integrator moves it one step.
+
+        Acceleration plus one leaky integrator is velocity feedback; plus two,
+        displacement feedback.
+        """
+        v.choice("sensor", sensor, QUANTITIES)
+        blocks = tuple(chain)
+        n = sum(b.integrates for b in blocks)
+        i = QUANTITIES.index(sensor) + n
+        if i >= len(QUANTITIES):
+            raise ModelError(f"cannot integrate {sensor} {n} time(s): displacement is the last")
+        return cls(plant, QUANTITIES[i], blocks)
+
+    @property
+    def integrators(self) -> int:
+        """Number of integrators in the chain."""
+        return sum(b.integrates for b in self.chain)
+
+    @property
+    def sensor(self) -> Quantity:
+        """The quantity the sensor measures, before the chain's integrators."""
+        return QUANTITIES[QUANTITIES.index(self.feedback) - self.integrators]
+
+    @property
+    def gain_unit(self) -> str:
+        """The normalised gain unit: ``"g/m"``, ``"g/c_crit"`` or ``"g/k"``."""
+        return GAIN_UNITS[self.feedback]
+
+    @property
+    def si_unit(self) -> str:
+        """The SI unit of the physical gain: ``"kg"``, ``"N s/m"`` or ``"N/m"``."""
+        return SI_UNITS[self.feedback]
+
+    @property
+    def is_analytic(self) -> bool:
+        """Whether every block is analytic (rational times delay)."""
+        return all(b.is_analytic for b in self.chain)
+
+    @property
+    def tau(self) -> float:
+        """Total normalised delay of the chain."""
+        return float(sum(b.delay_tau() for b in self.chain if b.is_analytic))
+
+    @property
+    def is_rational(self) -> bool:
+        """Whether the loop is rational: analytic and free of delay."""
+        return self.is_analytic and self.tau == 0.0
+
+    def zpk(self) -> tuple[ComplexArray, ComplexArray, float]:
+        """Zeros, poles and gain constant of the rational part of ``L0`` in ``p``."""
+        zeros = [np.zeros(_BASE_ZEROS[self.feedback], dtype=complex)]
+        poles = [self.plant.poles()]
+        k = _BASE_GAIN[self.feedback]
+        for b in self.chain:
+            if b.is_analytic:
+                zeros.append(b.zeros())
+                poles.append(b.poles())
+                k *= b.gain_constant()
+        return np.concatenate(zeros), np.concatenate(poles), k
+
+    def tf(self) -> tuple[FloatArray, FloatArray]:
+        """Numerator and denominator of the rational part of ``L0``, highest power first."""
+        z, p, k = self.zpk()
+        num = np.real(np.poly(z)) * k if z.size else np.array([k])
+        den = np.real(np.poly(p))
+        return np.atleast_1d(num), den
+
+    def l0(self, Omega: ArrayLike) -> ComplexArray:
+        """Open-loop response at unit normalised gain, ``L0(j Omega)``."""
+        W = np.asarray(Omega, dtype=float)
+        p = 1j * W
+        out = _BASE_GAIN[self.feedback] * p ** _BASE_ZEROS[self.feedback] / (
+            1.0 - W**2 + 2j * self.plant.zeta * W
+        )
+        for b in self.chain:
+            out = out * b.response(W)
+        return np.asarray(out, dtype=complex)
+
+    def open_loop(self, Omega: ArrayLike, gain: float) -> ComplexArray:
+        """Open-loop response ``g L0(j Omega)`` at normalised gain ``gain``."""
+        return np.asarray(gain * self.l0(Omega))
+
+    def closed_loop_mobility(self, Omega: ArrayLike, gain: float) -> ComplexArray:
+        """Closed-loop non-dimensional mobility ``G / (1 + g L0)`` (Eq. 1)."""
+        W = np.asarray(Omega, dtype=float)
+        return np.asarray(self.plant.mobility(W) / (1.0 + gain * self.l0(W)))
+
+    def ideal(self) -> Loop:
+        """The same plant and feedback without instrumentation (Eqs 3 and 4)."""
+        return replace(self, chain=())
+
+    def with_plant(self, plant: Plant) -> Loop:
+        """The same loop around another plant."""
+        return replace(self, plant=plant)
+
+    def gain_to_si(self, gain: float) -> float:
+        """Convert a normalised gain to SI (kg, N s/m or N/m); needs a physical plant."""
+        return gain * self._si_scale()
+
+    def gain_from_si(self, gain_si: float) -> float:
+        """Convert an SI gain (kg, N s/m or N/m) to the normalised gain."""
+        return gain_si / self._si_scale()
+
+    def _si_scale(self) -> float:
+        pl = self.plant
+        if self.feedback == "acceleration":
+            return pl._require_physical()[0]
+        if self.feedback == "velocity":
+            return pl.c_crit
+        return pl._require_physical()[1]
+
+    def frequency_to_hz(self, Omega: float) -> float:
+        """Convert a normalised frequency to Hz; needs a physical plant."""
+        return Omega * self.plant.natural_frequency_hz
+
+    def to_control(self) -> Any:
+        """The rational part of ``L0`` as a python-control ``TransferFunction`` in ``p``.
+
+        A delay, if any, is not included (use ``control.pade`` for an approximant).
+        Needs the optional ``control`` extra.
+        """
+        try:
+            import control
+        except ImportError as exc:  # pragma: no cover - optional dependency
+            raise ImportError("to_control needs python-control: pip install vibstab[control]") from exc
+        num, den = self.tf()
+        return control.tf(num, den)
+
+    def describe(self) -> str:
+        """One line describing the loop."""
+        blocks = ", ".join(b.label() for b in self.chain) or "ideal instrumentation"
+        return f"{self.feedback} feedback, zeta={self.plant.zeta:g}; {blocks}"
+
+
+def make_loop(
+    feedback: Quantity,
+    zeta: float,
+    *,
+    highpass: int = 0,
+    alpha: float | None = None,
+    alphas: Iterable[float] | None = None,
+    lowpass: Iterable[float] = (),
+    delay: float = 0.0,
+) -> Loop:
+    """Build one of the paper's set-ups in one line (non-dimensional).
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        Fed-back quantity.
+    zeta : float
+        Damping ratio, > 0.
+    highpass : int, optional
+        Number of identical first-order high-pass filters of ratio ``alpha``.
+    alpha : float, optional
+        ``omega_n / omega_c`` of the identical filters.
+    alphas : sequence of float, optional
+        One high-pass filter per value (instead of ``highpass`` and ``alpha``).
+    lowpass : sequence of float, optional
+        ``beta = omega_lp / omega_n`` of each first-order low-pass filter.
+    delay : float, optional
+        Normalised delay ``tau = T / T_n``.
+
+    Examples
+    --------
+    >>> make_loop("velocity", 0.05, highpass=2, alpha=100.0).describe()
+    'velocity feedback, zeta=0.05; high-pass (alpha=100), high-pass (alpha=100)'
+    """
+    from .blocks import Delay, HighPass, LowPass
+
+    blocks: list[Block] = []
+    if alphas is not None:
+        if highpass or alpha is not None:
+            raise ParameterError("alphas", alphas, "given alone, not with highpass and alpha")
+        blocks.extend(HighPass(a) for a in alphas)
+    elif highpass:
+        if isinstance(highpass, bool) or not isinstance(highpass, int | np.integer) or highpass < 0:
+            raise ParameterError("highpass", highpass, "an integer >= 0")
+        if alpha is None:
+            raise ParameterError("alpha", alpha, "a finite number > 0", "needed with highpass")
+        blocks.extend(HighPass(alpha) for _ in range(int(highpass)))
+    blocks.extend(LowPass(b) for b in lowpass)
+    if v.nonnegative("delay", delay) > 0.0:
+        blocks.append(Delay(delay))
+    return Loop(Plant(zeta), feedback, tuple(blocks))
+
+
+def make_physical_loop(
+    feedback: Quantity,
+    mass_kg: float,
+    stiffness_n_per_m: float,
+    damping_ns_per_m: float,
+    *,
+    highpass_hz: Iterable[float] = (),
+    lowpass_hz: Iterable[float] = (),
+    delay_s: float = 0.0,
+) -> Loop:
+    """Build a loop from SI quantities: a rig with first-order filters and a delay.
+
+    Examples
+    --------
+    The paper's rig (two mounts in parallel) with a 1 Hz charge amplifier and a
+    0.1 Hz integrator:
+
+    >>> loop = make_physical_loop("velocity", 2.9, 4800.0, 36.0, highpass_hz=(1.0, 0.1))
+    >>> loop.si_unit
+    'N s/m'
+    """
+    from .blocks import Delay, HighPass, LowPass
+
+    plant = Plant.physical(mass_kg, stiffness_n_per_m, damping_ns_per_m)
+    fn = plant.natural_frequency_hz
+    blocks: list[Block] = [HighPass.from_corner_hz(f, fn) for f in highpass_hz]
+    blocks.extend(LowPass.from_corner_hz(f, fn) for f in lowpass_hz)
+    if v.nonnegative("delay_s", delay_s) > 0.0:
+        blocks.append(Delay.from_seconds(delay_s, fn))
+    return Loop(plant, feedback, tuple(blocks))
+
+
