@@ -29,6 +29,42 @@ class Factors:
     poles: ComplexArray
     k: float
     tau: float
+    plant_zeta: float | None = None
+    """If set, ``poles[:2]`` are the plant's pair ``p^2 + 2 zeta p + 1`` (``zeta < 1``),
+    evaluated in that quadratic form: ``1 - w^2 = (1 - w)(1 + w)`` keeps full relative
+    accuracy near resonance, where the distances to the two poles do not."""
+
+    def _split(self) -> tuple[ComplexArray, FloatArray]:
+        """Roots and signs evaluated factor by factor (the plant pair excluded)."""
+        if self.plant_zeta is None:
+            return self.roots, self.signs
+        n = self.zeros.size
+        keep = np.ones(self.roots.size, dtype=bool)
+        keep[n : n + 2] = False
+        return self.roots[keep], self.signs[keep]
+
+    def _pair_parts(self, w: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Angle of ``1 - w^2 + j 2 zeta w`` as ``q pi/2 + r``."""
+        z = float(self.plant_zeta)  # type: ignore[arg-type]
+        re = (1.0 - w) * (1.0 + w)
+        im = 2.0 * z * w
+        q = np.where(re >= im, 0.0, np.where(-re >= im, 2.0, 1.0))
+        r = np.where(
+            q == 0.0,
+            np.arctan2(im, re),
+            np.where(q == 2.0, -np.arctan2(im, -re), -np.arctan2(re, im)),
+        )
+        return np.asarray(q, dtype=float), np.asarray(r, dtype=float)
+
+    def _pair_logmag(self, w: FloatArray) -> FloatArray:
+        z = float(self.plant_zeta)  # type: ignore[arg-type]
+        return np.asarray(np.log(np.hypot((1.0 - w) * (1.0 + w), 2.0 * z * w)))
+
+    def _pair_dlogmag(self, w: FloatArray) -> FloatArray:
+        z = float(self.plant_zeta)  # type: ignore[arg-type]
+        re = (1.0 - w) * (1.0 + w)
+        im = 2.0 * z * w
+        return np.asarray((-2.0 * w * re + 2.0 * z * im) / (re * re + im * im))
 
     @property
     def roots(self) -> ComplexArray:
@@ -46,14 +82,16 @@ class Factors:
         return int(self.poles.size - self.zeros.size)
 
     # --- per-factor functions, shape (n_roots, n_w) -------------------------------
-    def _angle_parts(self, w: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _angle_parts(
+        self, w: FloatArray, roots: ComplexArray | None = None
+    ) -> tuple[FloatArray, FloatArray]:
         """Each factor's angle as ``q pi/2 + r`` with integer ``q`` and a small ``r``.
 
         Splitting off the quarter turns keeps the residual accurate to a few ulps
         of itself, so phase differences near a level are not lost to rounding of
         terms close to pi/2.
         """
-        r = self.roots[:, None]
+        r = (self.roots if roots is None else roots)[:, None]
         a, b = r.real, r.imag
         x = w[None, :] - b
         ax = np.abs(x)
@@ -87,13 +125,18 @@ class Factors:
         """Unwrapped phase as ``Q pi/2 + R`` with integer ``Q`` (see :meth:`_angle_parts`)."""
         w = np.atleast_1d(np.asarray(w, dtype=float))
         q0 = 0.0 if self.k > 0 else 2.0
-        if self.roots.size:
-            q, res = self._angle_parts(w)
-            Q = q0 + self.signs @ q
-            R = self.signs @ res
+        roots, signs = self._split()
+        if roots.size:
+            q, res = self._angle_parts(w, roots)
+            Q = q0 + signs @ q
+            R = signs @ res
         else:
             Q = np.full(w.shape, q0)
             R = np.zeros(w.shape)
+        if self.plant_zeta is not None:
+            pq, pr = self._pair_parts(w)
+            Q = Q - pq
+            R = R - pr
         return np.asarray(Q, dtype=float), np.asarray(R - 2.0 * math.pi * self.tau * w, dtype=float)
 
     def phase(self, w: FloatArray) -> FloatArray:
@@ -115,22 +158,30 @@ class Factors:
     def logmag(self, w: FloatArray) -> FloatArray:
         """Natural logarithm of ``|L0(j w)|``."""
         w = np.atleast_1d(np.asarray(w, dtype=float))
-        if not self.roots.size:
-            return np.full(w.shape, math.log(abs(self.k)))
-        with np.errstate(divide="ignore"):
-            logs = np.log(np.abs(1j * w[None, :] - self.roots[:, None]))
-        return np.asarray(math.log(abs(self.k)) + self.signs @ logs, dtype=float)
+        roots, signs = self._split()
+        out = np.full(w.shape, math.log(abs(self.k)))
+        if roots.size:
+            with np.errstate(divide="ignore"):
+                logs = np.log(np.abs(1j * w[None, :] - roots[:, None]))
+            out = out + signs @ logs
+        if self.plant_zeta is not None:
+            out = out - self._pair_logmag(w)
+        return np.asarray(out, dtype=float)
 
     def dlogmag(self, w: FloatArray) -> FloatArray:
         """Derivative of :meth:`logmag` with respect to ``w``."""
         w = np.atleast_1d(np.asarray(w, dtype=float))
-        if not self.roots.size:
-            return np.zeros_like(w)
-        r = self.roots[:, None]
-        x = w[None, :] - r.imag
-        with np.errstate(divide="ignore", invalid="ignore"):
-            d = x / (x * x + r.real**2)
-        return np.asarray(self.signs @ d, dtype=float)
+        roots, signs = self._split()
+        out = np.zeros_like(w)
+        if roots.size:
+            r = roots[:, None]
+            x = w[None, :] - r.imag
+            with np.errstate(divide="ignore", invalid="ignore"):
+                d = x / (x * x + r.real**2)
+            out = out + signs @ d
+        if self.plant_zeta is not None:
+            out = out - self._pair_dlogmag(w)
+        return np.asarray(out, dtype=float)
 
     def value(self, w: FloatArray) -> ComplexArray:
         """``L0(j w)`` from magnitude and phase."""

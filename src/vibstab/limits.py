@@ -128,7 +128,8 @@ def _factors(loop: Loop) -> Factors:
             "this loop has non-analytic (measured) blocks: use the measured-data analysis"
         )
     z, p, k = loop.zpk()
-    return Factors(zeros=z, poles=p, k=k, tau=loop.tau)
+    zeta = loop.plant.zeta
+    return Factors(zeros=z, poles=p, k=k, tau=loop.tau, plant_zeta=zeta if zeta < 1.0 else None)
 
 
 def _direction(f: Factors, w: float) -> int:
@@ -261,7 +262,7 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
     for w in sorted(freqs):
         if not (w > 0.0 and math.isfinite(w)):
             continue
-        mag = math.exp(float(f.logmag(np.array([w]))[0]))
+        mag = _crossing_magnitude(f, w)
         if mag == 0.0:
             continue
         d = _direction(f, w)
@@ -297,6 +298,24 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
         approximation=paper_approximation(loop),
         loop=loop,
     )
+
+
+def _crossing_magnitude(f: Factors, w: float) -> float:
+    """``|L0|`` at the crossing nearest ``w``, to better than the rounding of ``w``.
+
+    Near a lightly damped resonance ``|L0|`` can change by 1e-11 relative within one
+    ulp of the frequency. The phase offset at ``w`` (computed without cancellation)
+    gives the sub-ulp distance to the true crossing, and a first-order step in
+    ``log |L0|`` carries the magnitude there.
+    """
+    x = np.array([w])
+    phase = float(f.phase(x)[0])
+    level = (2 * round((phase / _PI - 1.0) / 2.0) + 1) * _PI
+    rate = float(f.dphase(x)[0])
+    log_mag = float(f.logmag(x)[0])
+    if rate != 0.0:
+        log_mag -= float(f.dlogmag(x)[0]) * cx.offset(f, w, level) / rate
+    return math.exp(log_mag)
 
 
 def _tail(f: Factors, w_hi: float, freqs: list[float]) -> tuple[list[float], float | None]:
