@@ -15,6 +15,7 @@ Two independent methods:
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -102,7 +103,7 @@ def bracketed_crossings(f: Factors, w_lo: float, w_hi: float) -> list[float]:
     """Every crossing on ``(w_lo, w_hi]``, by rigorous subdivision."""
     grid = initial_grid(f, w_lo, w_hi)
     out: list[float] = []
-    for a, b in zip(grid[:-1], grid[1:], strict=True):
+    for a, b in itertools.pairwise(grid):
         _search(f, float(a), float(b), out)
     return out
 

@@ -307,7 +307,9 @@ class Factors:
         def g(w: float) -> float:
             return float(self.logmag(np.array([w]))[0]) - target
 
-        for r in sorted(x.real for x in poly.roots() if x.real > 0 and abs(x.imag) <= 1e-6 * abs(x)):
+        roots = np.asarray(poly.roots(), dtype=complex)
+        keep = (roots.real > 0.0) & (np.abs(roots.imag) <= 1e-6 * np.abs(roots))
+        for r in sorted(float(x) for x in roots.real[keep]):
             g0 = g(r)
             root: float | None = r if g0 == 0.0 else None
             delta = 1e-10
@@ -332,9 +334,9 @@ class Factors:
         crit = (num.deriv() * den - num * den.deriv()).trim()
         if crit.degree() < 1:
             return 0.0
-        roots = crit.roots()
-        real = [r.real for r in roots if r.real > 0.0 and abs(r.imag) <= 1e-6 * abs(r)]
-        return float(max(real)) if real else 0.0
+        roots = np.asarray(crit.roots(), dtype=complex)
+        keep = (roots.real > 0.0) & (np.abs(roots.imag) <= 1e-6 * np.abs(roots))
+        return float(np.max(roots.real[keep])) if np.any(keep) else 0.0
 
     def rate_negative_from(self, w0: float) -> float:
         """A frequency ``>= w0`` beyond which the phase rate is provably negative.

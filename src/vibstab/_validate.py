@@ -16,7 +16,7 @@ def as_float(name: str, value: object) -> float:
     if isinstance(value, bool):
         raise ParameterError(name, value, "a number")
     try:
-        out = float(value)  # type: ignore[arg-type]
+        out = float(value)  # type: ignore[arg-type,unused-ignore]
     except (TypeError, ValueError):
         raise ParameterError(name, value, "a number") from None
     return out
@@ -49,6 +49,7 @@ def finite(name: str, value: object) -> float:
 def choice(name: str, value: object, allowed: Iterable[T]) -> T:
     """Return ``value`` if it is one of ``allowed``, or raise naming ``name``."""
     options = tuple(allowed)
-    if value not in options:
-        raise ParameterError(name, value, "one of " + ", ".join(options))
-    return value  # type: ignore[return-value]
+    for option in options:
+        if value == option:
+            return option
+    raise ParameterError(name, value, "one of " + ", ".join(options))

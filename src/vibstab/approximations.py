@@ -62,7 +62,9 @@ def eq6b(zeta: float, alpha: float) -> float:
     return 2.0 * v.positive("zeta", zeta) * v.positive("alpha", alpha)
 
 
-def table1_2(feedback: Quantity, n_highpass: int, zeta: float, alpha: float) -> Approximation | None:
+def table1_2(
+    feedback: Quantity, n_highpass: int, zeta: float, alpha: float
+) -> Approximation | None:
     """Tables 1 and 2: max gain and critical frequency with ``n`` identical high-pass filters.
 
     Returns None for the cells the paper leaves empty ("—").

@@ -46,5 +46,7 @@ class ModelError(VibstabError):
 
 
 class CannotAssessError(VibstabError):
-    """The data available do not decide the question (for example a crossing may lie
-    outside the frequency range of a measured response)."""
+    """The data available do not decide the question.
+
+    For example, a crossing may lie outside the frequency range of a measured response.
+    """

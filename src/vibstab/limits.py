@@ -351,8 +351,11 @@ def _tail(f: Factors, w_hi: float, freqs: list[float]) -> tuple[list[float], flo
 
 
 def _unstable_beyond(f: Factors, freqs: list[float], m_inf: float) -> bool:
-    """Whether the winding number from these crossings is nonzero at every gain above the
-    largest crossing gain (the crossing with the smallest ``|L0|``)."""
+    """Whether every gain above the largest crossing gain is unstable.
+
+    True when the winding number from these crossings is nonzero above the gain of
+    the crossing with the smallest ``|L0|``.
+    """
     w = np.asarray(freqs)
     mags = np.exp(f.logmag(w))
     dirs = np.sign(f.dphase(w))

@@ -12,7 +12,6 @@ times the responses of the chain's blocks, with ``D = 1 - Omega^2 + j 2 zeta Ome
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -200,7 +199,8 @@ class Loop:
         try:
             import control
         except ImportError as exc:  # pragma: no cover - optional dependency
-            raise ImportError("to_control needs python-control: pip install vibstab[control]") from exc
+            msg = "to_control needs python-control: pip install vibstab[control]"
+            raise ImportError(msg) from exc
         num, den = self.tf()
         return control.tf(num, den)
 

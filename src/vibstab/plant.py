@@ -127,7 +127,10 @@ class Plant:
         return (1.0 - W**2) + 2j * self.zeta * W
 
     def mobility(self, Omega: ArrayLike) -> ComplexArray:
-        """Non-dimensional mobility ``c Xdot / F`` (Eq. 2): ``j2 zeta Omega / (1 - Omega^2 + j2 zeta Omega)``."""
+        """Non-dimensional mobility ``c Xdot / F`` (Eq. 2).
+
+        ``G = j 2 zeta Omega / (1 - Omega^2 + j 2 zeta Omega)``.
+        """
         W = np.asarray(Omega, dtype=float)
         return np.asarray(2j * self.zeta * W / self._denominator(W))
 
@@ -136,6 +139,9 @@ class Plant:
         return np.asarray(1.0 / self._denominator(Omega))
 
     def accelerance(self, Omega: ArrayLike) -> ComplexArray:
-        """Non-dimensional acceleration response ``m Xddot / F = -Omega^2 / (1 - Omega^2 + j2 zeta Omega)``."""
+        """Non-dimensional acceleration response ``m Xddot / F``.
+
+        ``-Omega^2 / (1 - Omega^2 + j 2 zeta Omega)``.
+        """
         W = np.asarray(Omega, dtype=float)
         return np.asarray(-(W**2) / self._denominator(W))

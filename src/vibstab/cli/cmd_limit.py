@@ -59,7 +59,9 @@ def loop_from_args(args: argparse.Namespace) -> Loop:
             )
         for name, x in zip(("--mass", "--stiffness", "--damping"), physical, strict=True):
             if x is None:
-                raise ParameterError(name, None, "a finite number > 0", "the physical form needs it")
+                raise ParameterError(
+                    name, None, "a finite number > 0", "the physical form needs it"
+                )
         return make_physical_loop(
             feedback,
             v.positive("--mass", args.mass),
