@@ -12,6 +12,7 @@ from .._types import QUANTITIES
 from ..errors import ParameterError
 from ..limits import StabilityLimits, stability_limits
 from ..loop import Loop, make_loop, make_physical_loop
+from ..margins import Margins, margins
 from . import _args
 
 
@@ -42,6 +43,10 @@ def register(sub: Any) -> None:
     ph.add_argument("--highpass-hz", metavar="F1[,F2,...]", help="high-pass corners in Hz")
     ph.add_argument("--lowpass-hz", metavar="F1[,F2,...]", help="low-pass corners in Hz")
     ph.add_argument("--delay-s", metavar="T", help="delay in seconds")
+    p.add_argument("--gain", metavar="G",
+                   help="also report gain, phase and delay margins at this normalised gain")
+    p.add_argument("--gain-si", metavar="G_SI",
+                   help="the same at a gain in SI units (kg, N s/m or N/m; physical form)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -186,12 +191,66 @@ def to_text(lim: StabilityLimits, loop: Loop) -> str:
     return "\n".join(rows)
 
 
+def _margins_from_args(
+    args: argparse.Namespace, loop: Loop, lim: StabilityLimits
+) -> Margins | None:
+    if args.gain is not None and args.gain_si is not None:
+        raise ParameterError("--gain/--gain-si", "both given", "one of them")
+    if args.gain_si is not None:
+        if not loop.plant.is_physical:
+            raise ParameterError("--gain-si", args.gain_si, "used with the physical form")
+        return margins(loop, loop.gain_from_si(v.positive("--gain-si", args.gain_si)), lim)
+    if args.gain is not None:
+        return margins(loop, v.positive("--gain", args.gain), lim)
+    return None
+
+
+def margins_json(m: Margins) -> dict[str, Any]:
+    """The ``margins`` object of the JSON output."""
+    return {
+        "gain": m.gain,
+        "stable": m.stable,
+        "gain_margin": _num(m.gain_margin),
+        "gain_margin_db": _num(m.gain_margin_db),
+        "lower_gain_margin": _num(m.lower_gain_margin),
+        "phase_margin_deg": _num(m.phase_margin_deg),
+        "crossover_frequency": _num(m.crossover_frequency),
+        "delay_margin": _num(m.delay_margin),
+    }
+
+
+def margins_text(m: Margins) -> str:
+    """Readable lines for the margins at one gain."""
+    gm = "unbounded"
+    if m.gain_margin is not None and m.gain_margin_db is not None:
+        gm = f"{m.gain_margin:.6g} ({m.gain_margin_db:.3g} dB)"
+    rows = [
+        f"at gain {m.gain:.6g}:      {'stable' if m.stable else 'UNSTABLE'}",
+        f"  gain margin         {gm}",
+    ]
+    if m.lower_gain_margin is not None:
+        rows.append(f"  lower gain margin   {m.lower_gain_margin:.6g}")
+    hint = ""
+    if m.phase_margin_deg is not None and m.phase_margin_deg < 0 and m.stable:
+        hint = " (negative: that much extra phase lead destabilises)"
+    rows.append(f"  phase margin        {_fmt(m.phase_margin_deg, 'deg')} at Omega "
+                f"{_fmt(m.crossover_frequency)}{hint}")
+    rows.append(f"  delay margin        {_fmt(m.delay_margin)} (tau)")
+    return "\n".join(rows)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``vibstab limit``."""
     loop = loop_from_args(args)
     lim = stability_limits(loop)
+    marg = _margins_from_args(args, loop, lim)
     if args.json:
-        print(json.dumps(to_json(lim, loop), indent=2))
+        out = to_json(lim, loop)
+        if marg is not None:
+            out["margins"] = margins_json(marg)
+        print(json.dumps(out, indent=2))
     else:
         print(to_text(lim, loop))
+        if marg is not None:
+            print(margins_text(marg))
     return 0
