@@ -124,6 +124,8 @@ def to_json(lim: StabilityLimits, loop: Loop) -> dict[str, Any]:
         "method": lim.method,
         "accuracy": lim.accuracy,
         "gain_checked_up_to": _num(lim.gain_checked_up_to),
+        "low_frequency_limit": lim.low_frequency_limit.real,
+        "high_frequency_magnitude": _num(lim.high_frequency_magnitude),
         "approximation": None,
     }
     if lim.feedback == "velocity" and lim.max_gain is not None:
