@@ -1,0 +1,473 @@
+"""Rig files: a test rig in SI units, in TOML.
+
+.. code-block:: toml
+
+    name = "Section 5 rig"
+    [plant]
+    mass_kg = 2.9
+    [[plant.mounts]]            # or stiffness_n_per_m / damping_ns_per_m under [plant]
+    count = 2
+    stiffness_n_per_m = 2400
+    damping_ns_per_m = 18
+
+    [sensor]
+    quantity = "acceleration"   # acceleration | velocity | displacement
+
+    [[chain]]                   # in signal order, sensor to actuator
+    type = "highpass"           # first order, corner_hz
+    corner_hz = 1.0
+    [[chain]]
+    type = "integrator"         # leaky: ideal integrator times a high-pass at corner_hz
+    corner_hz = 0.1
+    [[chain]]
+    type = "measured"           # a measured response (CSV), path relative to this file
+    file = "power_amp.csv"
+
+    [analysis]                  # optional defaults of `vibstab analyse`
+    gain_margin_db = 6
+    band_hz = [0.1, 500]
+
+Chain types and their keys (every entry may also have ``name``):
+
+===============  ==============================================================
+``highpass``     ``corner_hz``: ``s/(s + w_c)``
+``integrator``   ``corner_hz``: ``1/(s + w_c)`` as a high-pass at ``corner_hz``
+                 plus one integration of the fed-back quantity
+``lowpass``      ``corner_hz``: ``w_c/(s + w_c)``
+``highpass2``    ``corner_hz``, ``damping``: ``s^2/(s^2 + 2 d w_c s + w_c^2)``
+``lowpass2``     ``corner_hz``, ``damping``: ``w_c^2/(s^2 + 2 d w_c s + w_c^2)``
+``delay``        ``seconds``: ``exp(-s T)``
+``rational``     ``num``, ``den``: coefficients in ``s`` (rad/s), highest power first
+``measured``     ``file`` (CSV), ``normalise`` (default true: divide by the largest
+                 measured magnitude, so the gain is in the feedback gain)
+===============  ==============================================================
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from .. import _validate as v
+from .._types import QUANTITIES, Quantity
+from ..blocks import Block, Delay, HighPass, LeakyIntegrator, LowPass, Rational
+from ..errors import ParameterError, VibstabError
+from ..loop import Loop
+from ..plant import Plant
+from .csvfile import FrequencyResponse, read_response
+from .errors import RigFileError
+from .measured import Measured
+
+CHAIN_KEYS: dict[str, tuple[str, ...]] = {
+    "highpass": ("corner_hz",),
+    "integrator": ("corner_hz",),
+    "lowpass": ("corner_hz",),
+    "highpass2": ("corner_hz", "damping"),
+    "lowpass2": ("corner_hz", "damping"),
+    "delay": ("seconds",),
+    "rational": ("num", "den"),
+    "measured": ("file",),
+}
+"""Required keys of each chain type."""
+_OPTIONAL = {"measured": ("normalise",)}
+DEFAULT_RIG = "section5_rig.toml"
+
+
+def data_dir() -> Path:
+    """The folder of the shipped example files."""
+    return Path(__file__).resolve().parent.parent / "data"
+
+
+def default_rig_path() -> Path:
+    """The shipped Section 5 rig file."""
+    return data_dir() / DEFAULT_RIG
+
+
+@dataclass(frozen=True)
+class Mount:
+    """``count`` identical mounts in parallel."""
+
+    count: int
+    stiffness_n_per_m: float
+    damping_ns_per_m: float
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class ChainElement:
+    """One device of the instrument chain, in SI units.
+
+    Attributes
+    ----------
+    type : str
+        One of :data:`CHAIN_KEYS`.
+    name : str
+        A label ("charge amplifier").
+    corner_hz, damping, seconds : float or None
+        Parameters of the analytic types.
+    num, den : tuple of float or None
+        Coefficients in ``s`` of a ``rational`` block.
+    file : Path or None
+        The CSV of a ``measured`` block, and its contents in ``response``.
+    normalise : bool
+        Whether a measured block is divided by its largest magnitude.
+    """
+
+    type: str
+    name: str = ""
+    corner_hz: float | None = None
+    damping: float | None = None
+    seconds: float | None = None
+    num: tuple[float, ...] | None = None
+    den: tuple[float, ...] | None = None
+    file: Path | None = None
+    response: FrequencyResponse | None = field(default=None, repr=False, compare=False)
+    normalise: bool = True
+
+    def block(self, natural_frequency_hz: float) -> Block:
+        """The normalised block for a plant of natural frequency ``natural_frequency_hz``."""
+        fn = natural_frequency_hz
+        t = self.type
+        if t in ("highpass", "integrator", "lowpass"):
+            assert self.corner_hz is not None
+            if t == "highpass":
+                return HighPass.from_corner_hz(self.corner_hz, fn)
+            if t == "integrator":
+                return LeakyIntegrator(alpha=fn / self.corner_hz)
+            return LowPass.from_corner_hz(self.corner_hz, fn)
+        if t in ("highpass2", "lowpass2"):
+            assert self.corner_hz is not None and self.damping is not None
+            wc = 2.0 * math.pi * self.corner_hz
+            den = (1.0, 2.0 * self.damping * wc, wc * wc)
+            num = (1.0, 0.0, 0.0) if t == "highpass2" else (wc * wc,)
+            return Rational.from_s(num, den, fn)
+        if t == "delay":
+            assert self.seconds is not None
+            return Delay.from_seconds(self.seconds, fn)
+        if t == "rational":
+            assert self.num is not None and self.den is not None
+            return Rational.from_s(self.num, self.den, fn)
+        assert self.response is not None
+        return Measured.from_response(self.response, fn, normalise=self.normalise)
+
+    def label(self) -> str:
+        """Name and parameters in SI units."""
+        bits = []
+        if self.corner_hz is not None:
+            bits.append(f"{self.corner_hz:g} Hz")
+        if self.damping is not None:
+            bits.append(f"damping {self.damping:g}")
+        if self.seconds is not None:
+            bits.append(f"{self.seconds:g} s")
+        if self.file is not None:
+            bits.append(self.file.name)
+        if self.num is not None:
+            bits.append(f"order {len(self.den or ()) - 1}")
+        head = f"{self.name} ({self.type})" if self.name else self.type
+        return head + (": " + ", ".join(bits) if bits else "")
+
+
+@dataclass(frozen=True)
+class Rig:
+    """A test rig: plant, sensor and instrument chain in SI units.
+
+    Attributes
+    ----------
+    name : str
+        A title.
+    mass_kg, stiffness_n_per_m, damping_ns_per_m : float
+        The plant (mounts summed in parallel).
+    sensor : {"acceleration", "velocity", "displacement"}
+        What the transducer measures.
+    chain : tuple of ChainElement
+        The instruments in signal order.
+    mounts : tuple of Mount
+        The mounts as written in the file (empty if given directly).
+    gain_margin_db : float or None
+        Required gain margin from ``[analysis]``.
+    band_hz : (float, float) or None
+        Band of the attenuation figures from ``[analysis]``.
+    source : str or None
+        The file it was read from.
+    """
+
+    name: str
+    mass_kg: float
+    stiffness_n_per_m: float
+    damping_ns_per_m: float
+    sensor: Quantity
+    chain: tuple[ChainElement, ...] = ()
+    mounts: tuple[Mount, ...] = ()
+    gain_margin_db: float | None = None
+    band_hz: tuple[float, float] | None = None
+    source: str | None = None
+    description: str = ""
+
+    def plant(self) -> Plant:
+        """The physical plant."""
+        return Plant.physical(self.mass_kg, self.stiffness_n_per_m, self.damping_ns_per_m)
+
+    @property
+    def natural_frequency_hz(self) -> float:
+        """Natural frequency ``sqrt(k/m) / (2 pi)`` in Hz."""
+        return math.sqrt(self.stiffness_n_per_m / self.mass_kg) / (2.0 * math.pi)
+
+    @property
+    def integrators(self) -> int:
+        """Number of integrators in the chain."""
+        return sum(1 for e in self.chain if e.type == "integrator")
+
+    @property
+    def feedback(self) -> Quantity:
+        """The fed-back quantity: the sensor's, one step per integrator."""
+        i = QUANTITIES.index(self.sensor) + self.integrators
+        if i >= len(QUANTITIES):
+            raise ParameterError("integrators", self.integrators,
+                                 f"at most {len(QUANTITIES) - 1 - QUANTITIES.index(self.sensor)} "
+                                 f"with a {self.sensor} sensor")
+        return QUANTITIES[i]
+
+    @property
+    def has_measured(self) -> bool:
+        """Whether a chain element is a measured response."""
+        return any(e.type == "measured" for e in self.chain)
+
+    def loop(self) -> Loop:
+        """The normalised loop (:meth:`vibstab.Loop.from_sensor`)."""
+        self.feedback  # noqa: B018 - validates the number of integrators
+        plant = self.plant()
+        fn = plant.natural_frequency_hz
+        return Loop.from_sensor(plant, self.sensor, [e.block(fn) for e in self.chain])
+
+    def with_chain(self, chain: tuple[ChainElement, ...]) -> Rig:
+        """The same rig with another chain."""
+        return replace(self, chain=tuple(chain))
+
+    def describe(self) -> str:
+        """A few lines describing the rig."""
+        rows = [
+            f"rig                   {self.name}",
+            f"plant                 {self.mass_kg:g} kg, {self.stiffness_n_per_m:g} N/m, "
+            f"{self.damping_ns_per_m:g} N s/m (f_n = {self.natural_frequency_hz:.4g} Hz, "
+            f"zeta = {self.plant().zeta:.4g})",
+            f"sensor                {self.sensor}",
+        ]
+        rows += [f"chain {i + 1:<16d}{e.label()}" for i, e in enumerate(self.chain)]
+        rows.append(f"feedback              {self.feedback}")
+        return "\n".join(rows)
+
+
+class _Reader:
+    """Validation with messages naming the file and the key."""
+
+    def __init__(self, source: Path) -> None:
+        self.source = source
+        self.fname = source.name
+
+    def err(self, key: str, value: object, allowed: str) -> ParameterError:
+        return ParameterError(f"{self.fname}: {key}", value, allowed)
+
+    def keys(self, where: str, table: object, allowed: tuple[str, ...],
+             required: tuple[str, ...] = ()) -> dict[str, Any]:
+        if not isinstance(table, dict):
+            raise self.err(where, table, "a table")
+        for k in table:
+            if k not in allowed:
+                raise self.err(f"{where} key {k!r}", table[k], "a known key: one of "
+                               + ", ".join(allowed))
+        for k in required:
+            if k not in table:
+                raise self.err(f"{where}.{k}", None, "given (it is required)")
+        return table
+
+    def positive(self, key: str, value: object) -> float:
+        try:
+            return v.positive(key, value)
+        except VibstabError:
+            raise self.err(key, value, "a finite number > 0") from None
+
+    def nonnegative(self, key: str, value: object) -> float:
+        try:
+            return v.nonnegative(key, value)
+        except VibstabError:
+            raise self.err(key, value, "a finite number >= 0") from None
+
+    def coefficients(self, key: str, value: object) -> tuple[float, ...]:
+        ok = isinstance(value, list) and value and all(
+            isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+            for x in value)
+        if not ok:
+            raise self.err(key, value, "a non-empty list of finite numbers")
+        return tuple(float(x) for x in value)  # type: ignore[union-attr]
+
+
+def parse_rig(data: dict[str, Any], source: str | Path = "<rig>",
+              base_dir: str | Path | None = None) -> Rig:
+    """Build a :class:`Rig` from the parsed TOML ``data``.
+
+    Parameters
+    ----------
+    data : dict
+        The TOML document as :func:`tomllib.loads` returns it.
+    source : str or Path
+        The file name, for error messages.
+    base_dir : str or Path, optional
+        Folder that relative ``file`` paths resolve against (the rig file's folder).
+
+    Raises
+    ------
+    ParameterError
+        A key is unknown, missing or outside its range; the message names the file,
+        the key and the allowed range.
+    ResponseFileError
+        A measured-response file is bad.
+    """
+    src = Path(source)
+    base = Path(base_dir) if base_dir is not None else src.parent
+    r = _Reader(src)
+    top = r.keys("top level", data, ("name", "description", "plant", "sensor", "chain",
+                                     "analysis"), ("plant", "sensor"))
+    plant = r.keys("[plant]", top["plant"], ("mass_kg", "mounts", "stiffness_n_per_m",
+                                             "damping_ns_per_m"), ("mass_kg",))
+    mass = r.positive("[plant] mass_kg", plant["mass_kg"])
+    mounts: list[Mount] = []
+    direct = [k in plant for k in ("stiffness_n_per_m", "damping_ns_per_m")]
+    if "mounts" in plant:
+        if any(direct):
+            raise r.err("[plant] stiffness_n_per_m/damping_ns_per_m", "given",
+                        "absent when [[plant.mounts]] is given (give one or the other)")
+        if not isinstance(plant["mounts"], list) or not plant["mounts"]:
+            raise r.err("[[plant.mounts]]", plant["mounts"], "a non-empty array of tables")
+        for i, mt in enumerate(plant["mounts"], start=1):
+            where = f"[[plant.mounts]] no. {i}"
+            t = r.keys(where, mt, ("count", "stiffness_n_per_m", "damping_ns_per_m", "name"),
+                       ("stiffness_n_per_m", "damping_ns_per_m"))
+            count = t.get("count", 1)
+            if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+                raise r.err(f"{where} count", count, "an integer >= 1")
+            mounts.append(Mount(count, r.positive(f"{where} stiffness_n_per_m",
+                                                  t["stiffness_n_per_m"]),
+                                r.positive(f"{where} damping_ns_per_m", t["damping_ns_per_m"]),
+                                str(t.get("name", ""))))
+        k = sum(m.count * m.stiffness_n_per_m for m in mounts)
+        c = sum(m.count * m.damping_ns_per_m for m in mounts)
+    elif all(direct):
+        k = r.positive("[plant] stiffness_n_per_m", plant["stiffness_n_per_m"])
+        c = r.positive("[plant] damping_ns_per_m", plant["damping_ns_per_m"])
+    else:
+        raise r.err("[plant] stiffness_n_per_m, damping_ns_per_m", None,
+                    "both given, or [[plant.mounts]] given instead")
+    sensor_t = r.keys("[sensor]", top["sensor"], ("quantity", "name"), ("quantity",))
+    q = sensor_t["quantity"]
+    if q not in QUANTITIES:
+        raise r.err("[sensor] quantity", q, "one of " + ", ".join(QUANTITIES))
+    chain_raw = top.get("chain", [])
+    if not isinstance(chain_raw, list):
+        raise r.err("[[chain]]", chain_raw, "an array of tables ([[chain]] entries)")
+    chain = tuple(_element(r, i, e, base) for i, e in enumerate(chain_raw, start=1))
+    gm: float | None = None
+    band: tuple[float, float] | None = None
+    if "analysis" in top:
+        an = r.keys("[analysis]", top["analysis"], ("gain_margin_db", "band_hz"))
+        if "gain_margin_db" in an:
+            gm = r.nonnegative("[analysis] gain_margin_db", an["gain_margin_db"])
+        if "band_hz" in an:
+            b = an["band_hz"]
+            if not (isinstance(b, list) and len(b) == 2):
+                raise r.err("[analysis] band_hz", b, "two frequencies [low, high] in Hz")
+            lo = r.positive("[analysis] band_hz[0]", b[0])
+            hi = r.positive("[analysis] band_hz[1]", b[1])
+            if not lo < hi:
+                raise r.err("[analysis] band_hz", b, "[low, high] with 0 < low < high")
+            band = (lo, hi)
+    rig = Rig(
+        name=str(top.get("name", src.stem)), mass_kg=mass, stiffness_n_per_m=k,
+        damping_ns_per_m=c, sensor=q, chain=chain, mounts=tuple(mounts),
+        gain_margin_db=gm, band_hz=band, source=str(src),
+        description=str(top.get("description", "")),
+    )
+    n_max = len(QUANTITIES) - 1 - QUANTITIES.index(q)
+    if rig.integrators > n_max:
+        raise r.err("[[chain]] integrators", rig.integrators,
+                    f"at most {n_max} with a {q} sensor (displacement is the last quantity)")
+    return rig
+
+
+def _element(r: _Reader, i: int, e: object, base: Path) -> ChainElement:
+    where = f"[[chain]] no. {i}"
+    if not isinstance(e, dict):
+        raise r.err(where, e, "a table")
+    t = e.get("type")
+    if t not in CHAIN_KEYS:
+        raise r.err(f"{where} type", t, "one of " + ", ".join(CHAIN_KEYS))
+    req = CHAIN_KEYS[t]
+    r.keys(f"{where} (type = {t})", e, ("type", "name", *req, *_OPTIONAL.get(t, ())), req)
+    name = str(e.get("name", ""))
+    w = f"{where} (type = {t})"
+    if t in ("highpass", "integrator", "lowpass"):
+        return ChainElement(t, name, corner_hz=r.positive(f"{w} corner_hz", e["corner_hz"]))
+    if t in ("highpass2", "lowpass2"):
+        return ChainElement(t, name, corner_hz=r.positive(f"{w} corner_hz", e["corner_hz"]),
+                            damping=r.positive(f"{w} damping", e["damping"]))
+    if t == "delay":
+        return ChainElement(t, name, seconds=r.nonnegative(f"{w} seconds", e["seconds"]))
+    if t == "rational":
+        num = r.coefficients(f"{w} num", e["num"])
+        den = r.coefficients(f"{w} den", e["den"])
+        if len(num) > len(den):
+            raise r.err(f"{w} num", list(num), "of degree <= that of den (a proper block)")
+        return ChainElement(t, name, num=num, den=den)
+    f = e["file"]
+    if not isinstance(f, str) or not f:
+        raise r.err(f"{w} file", f, "a CSV file name (relative to the rig file's folder)")
+    norm = e.get("normalise", True)
+    if not isinstance(norm, bool):
+        raise r.err(f"{w} normalise", norm, "true or false")
+    path = Path(f) if Path(f).is_absolute() else base / f
+    return ChainElement(t, name or Path(f).stem, file=path, response=read_response(path),
+                        normalise=norm)
+
+
+def load_rig(path: str | Path | None = None) -> Rig:
+    """Read a rig file; with no path, the shipped Section 5 rig.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The TOML file.
+
+    Returns
+    -------
+    Rig
+
+    Raises
+    ------
+    RigFileError
+        The file cannot be read or is not valid TOML.
+    ParameterError
+        A key is unknown, missing or out of range (the message names file and key).
+
+    Examples
+    --------
+    >>> rig = load_rig()
+    >>> rig.feedback, round(rig.natural_frequency_hz, 3)
+    ('velocity', 6.475)
+    """
+    p = Path(path) if path is not None else default_rig_path()
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RigFileError(p, f"cannot read the file ({getattr(exc, 'strerror', None) or exc})"
+                           ) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RigFileError(p, f"not valid TOML: {exc}") from None
+    return parse_rig(data, p, p.parent)
+
+
+__all__ = ["CHAIN_KEYS", "ChainElement", "Mount", "Rig", "data_dir", "default_rig_path",
+           "load_rig", "parse_rig"]
