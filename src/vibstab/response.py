@@ -290,7 +290,8 @@ def mean_square(
     quadrature (24- and 48-point rules compared on each piece, pieces bisected until
     they agree to ``epsrel``) on pieces split at each resonance ``Omega_0`` (plant,
     closed-loop poles, or for a loop with a delay the crossings of the negative real
-    axis) at offsets of 0, 1, 3, 10, ... 1e4 half-widths, and at every decade, so peaks of any width are resolved.
+    axis) at offsets of 0, 1, 3, 10, ... 1e4 half-widths, and at every decade, so peaks
+    of any width are resolved.
     An infinite band's tail ``[top, inf)`` is integrated in ``t = top/Omega``. The
     estimated relative error is the sum of the pieces' error estimates.
 
