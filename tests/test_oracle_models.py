@@ -140,12 +140,17 @@ def closed_loop_poles(ss: tuple[np.ndarray, ...], gain: float) -> np.ndarray:
 
 
 def max_real_part(ss: tuple[np.ndarray, ...], gain: float) -> tuple[float, float]:
-    """Largest real part of the closed-loop poles and its rounding scale ``eps ||A_cl||``."""
+    """Largest real part of the closed-loop poles and a rounding scale ``100 eps ||A_b||``.
+
+    ``A_b`` is the closed-loop matrix after diagonal balancing (LAPACK ``gebal``), the
+    matrix whose eigenvalues are actually computed.
+    """
     a, b, c, d = ss
     k = gain / (1.0 + gain * float(d[0, 0]))
     acl = a - k * (b @ c)
-    lam = scipy.linalg.eigvals(acl)
-    return float(np.max(lam.real)), 1e3 * np.finfo(float).eps * float(np.linalg.norm(acl, 1))
+    balanced = scipy.linalg.matrix_balance(acl, permute=False)[0]
+    lam = scipy.linalg.eigvals(balanced)
+    return float(np.max(lam.real)), 1e2 * np.finfo(float).eps * float(np.linalg.norm(balanced, 1))
 
 
 def mp_max_real_part(spec: Spec, gain: float, dps: int = 40) -> float:
@@ -217,7 +222,7 @@ def rhp_zero_count(spec: Spec, gain: float, w_end: float) -> float:
     return -2.0 * total / (2.0 * math.pi)
 
 
-def tail_frequency(spec: Spec, gain: float, level: float = 0.999) -> float:
+def tail_frequency(spec: Spec, gain: float, level: float = 1.0) -> float:
     """A frequency beyond which ``|g L0| < level`` on a dense log grid up to 1e8."""
     w = np.geomspace(1e-6, 1e8, 200001)
     big = np.flatnonzero(gain * np.abs(spec.l0(w)) >= level)
