@@ -136,7 +136,7 @@ def open_loop_truth() -> tuple[FloatArray, ComplexArray]:
         chain.extend(pa.elements if e.type == "measured" else (e,))
     loop = rig.with_chain(tuple(chain)).loop()
     fn = loop.plant.natural_frequency_hz
-    f = np.geomspace(0.1, 1000.0, 4 * 20 + 1)
+    f = np.geomspace(0.1, 1000.0, 4 * 40 + 1)
     L = loop.open_loop(f / fn, loop.gain_from_si(OPEN_LOOP_GAIN_SI))
     rng = np.random.default_rng(OPEN_LOOP_SEED)
     noise = OPEN_LOOP_SIGMA * (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size))

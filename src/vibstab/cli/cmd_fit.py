@@ -1,0 +1,66 @@
+"""``vibstab fit``: fit a first- or second-order model to a measured frequency response."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from ..errors import ParameterError
+
+
+def register(sub: Any) -> None:
+    """Add the ``fit`` subcommand."""
+    p = sub.add_parser(
+        "fit",
+        help="fit high-pass/low-pass/band-pass/delay models to a measured response (CSV)",
+        description=(
+            "Weighted least-squares fit of a model (a gain times components joined by '+': "
+            "highpass, lowpass, highpass2, lowpass2, delay, bandpass) to a frequency "
+            "response in a CSV file (frequency_hz and real, imag or magnitude_db, "
+            "phase_deg). Prints the parameters in SI units with standard errors, and the "
+            "fitted shape as rig-file [[chain]] entries."
+        ),
+    )
+    p.add_argument("file", metavar="FILE.csv", help="measured frequency response")
+    p.add_argument("--model", default="highpass+lowpass",
+                   help="components joined by '+' (default: highpass+lowpass)")
+    p.add_argument("--plot", metavar="FILE.png", help="write data, fit and residuals")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``vibstab fit``."""
+    from ..rig.csvfile import read_response
+    from ..rig.fit import fit_response, parse_model
+
+    parse_model(args.model)
+    resp = read_response(args.file)
+    fit = fit_response(resp, args.model)
+    if args.plot is not None:
+        from ..rig.plots import _save, fit_figure
+
+        try:
+            _save(fit_figure(fit), __import__("pathlib").Path(args.plot))
+        except OSError as exc:
+            raise ParameterError("--plot", args.plot, "a file that can be written",
+                                 str(exc)) from None
+    if args.json:
+        out = fit.to_dict()
+        out["synthetic"] = resp.is_synthetic
+        out["plot"] = args.plot
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"data          {resp.source}: {fit.n_points} points, {resp.frequency_hz[0]:g} to "
+          f"{resp.frequency_hz[-1]:g} Hz{' (synthetic)' if resp.is_synthetic else ''}")
+    print(f"model         gain x {fit.model}")
+    for p in fit.parameters:
+        print(f"  {p}")
+    print(f"residual      rms relative {fit.residual_rms:.3g} ({fit.dof} degrees of freedom)"
+          + ("" if fit.success else "; the optimiser did not converge"))
+    print("\nas rig-file chain entries:")
+    print(fit.chain_toml())
+    if args.plot is not None:
+        print(f"\nwrote {args.plot}")
+    return 0

@@ -1,0 +1,157 @@
+"""Figures of a rig analysis and of a fit (matplotlib imported only when called).
+
+The Nyquist, mobility and Bode panels are drawn by :mod:`vibstab.plot`; this module
+adds a frequency axis in Hz, the measured-against-simulated Nyquist overlay
+(Fig. 8 of the paper) and the residual plot of a fit.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .. import plot
+from .._types import FloatArray
+from .analysis import RigAnalysis
+from .compare import OpenLoopComparison
+from .fit import FitResult
+from .measured_limits import MeasuredLimits
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+
+def _omega_grid(a: RigAnalysis) -> FloatArray:
+    loop = a.loop
+    gains = [a.recommended_gain] if a.recommended_gain else []
+    if isinstance(a.limits, MeasuredLimits):
+        lo, hi = a.limits.frequency_range
+        return plot.frequency_grid(loop, gains, lo=lo, hi=hi)
+    return plot.frequency_grid(loop, gains)
+
+
+def _hz_axis(ax: Axes, fn: float) -> None:
+    sec = ax.secondary_xaxis("top", functions=(lambda w: w * fn, lambda f: f / fn))
+    sec.set_xlabel("Frequency (Hz)")
+
+
+def analysis_figures(
+    a: RigAnalysis, out_dir: str | Path, comparison: OpenLoopComparison | None = None
+) -> list[Path]:
+    """Write ``nyquist.png``, ``mobility.png``, ``bode.png`` (and ``nyquist_measured.png``).
+
+    Parameters
+    ----------
+    a : RigAnalysis
+        The analysis.
+    out_dir : str or Path
+        Folder, created if needed.
+    comparison : OpenLoopComparison, optional
+        A measured open loop to overlay on the model's Nyquist plot.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    loop = a.loop
+    fn = loop.plant.natural_frequency_hz
+    W = _omega_grid(a)
+    g = a.recommended_gain if a.recommended_gain is not None else 1.0
+    unit = a.si_unit
+    written: list[Path] = []
+
+    fig, ax = plt.subplots(figsize=(6, 5))
+    plot.nyquist(loop, g, ax=ax, Omega=W, label=f"{loop.gain_to_si(g):.4g} {unit}")
+    ax.set_title(f"{a.rig.name}\nopen loop at the recommended gain")
+    ax.legend()
+    written.append(_save(fig, out / "nyquist.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    gains = [0.0, g] + ([0.999 * a.limits.max_gain] if a.limits.max_gain else [])
+    labels = ["no control", f"recommended, {loop.gain_to_si(g):.4g} {unit}"]
+    if len(gains) == 3:
+        labels.append(f"99.9 % of max, {loop.gain_to_si(gains[2]):.4g} {unit}")
+    plot.mobility(loop, gains, ax=ax, Omega=W, labels=labels)
+    _hz_axis(ax, fn)
+    ax.legend()
+    written.append(_save(fig, out / "mobility.png"))
+
+    fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+    plot.bode(loop, g, ax=(am, ap), Omega=W, label=f"{loop.gain_to_si(g):.4g} {unit}")
+    _hz_axis(am, fn)
+    am.legend()
+    written.append(_save(fig, out / "bode.png"))
+
+    if comparison is not None:
+        fig, ax = plt.subplots(figsize=(6, 5))
+        nyquist_overlay(comparison, ax)
+        written.append(_save(fig, out / "nyquist_measured.png"))
+    return written
+
+
+def nyquist_overlay(c: OpenLoopComparison, ax: Axes | None = None) -> Axes:
+    """Simulated (solid) and measured (dotted) Nyquist loci, as the paper's Fig. 8."""
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots()
+    ax.plot(c.dense_model.real, c.dense_model.imag, "-", label="simulation")
+    ax.plot(c.measured.real, c.measured.imag, ":", marker=".", ms=3,
+            label=f"measured ({c.source})")
+    ax.plot([-1.0], [0.0], "k+", ms=10, mew=1.5)
+    ax.axhline(0.0, color="0.7", lw=0.5)
+    ax.axvline(0.0, color="0.7", lw=0.5)
+    how = "fitted" if c.gain_fitted else "given"
+    ax.set_title(f"open loop at {c.gain_si:.4g} {c.loop.si_unit} ({how})")
+    ax.set_xlabel("Real")
+    ax.set_ylabel("Imaginary")
+    ax.legend()
+    return ax
+
+
+def fit_figure(fit: FitResult) -> Figure:
+    """Data against fit (magnitude, phase) and the residuals in dB and degrees."""
+    import matplotlib.pyplot as plt
+
+    f = fit.frequency_hz
+    h = fit.data
+    m = fit.response(f)
+    r = m / h
+    fig, axes = plt.subplots(2, 2, sharex=True, figsize=(10, 6))
+    axes[0, 0].semilogx(f, 20 * np.log10(np.abs(h)), ".", ms=3, label="data")
+    axes[0, 0].semilogx(f, 20 * np.log10(np.abs(m)), "-", label=f"fit: {fit.model}")
+    axes[0, 0].set_ylabel("Magnitude (dB)")
+    axes[0, 0].legend()
+    axes[1, 0].semilogx(f, np.degrees(np.unwrap(np.angle(h))), ".", ms=3)
+    axes[1, 0].semilogx(f, np.degrees(np.unwrap(np.angle(m))), "-")
+    axes[1, 0].set_ylabel("Phase (deg)")
+    axes[1, 0].set_xlabel("Frequency (Hz)")
+    axes[0, 1].semilogx(f, 20 * np.log10(np.abs(r)), ".", ms=3)
+    axes[0, 1].axhline(0.0, color="0.5", lw=0.5)
+    axes[0, 1].set_ylabel("Residual, fit/data (dB)")
+    axes[1, 1].semilogx(f, np.degrees(np.angle(r)), ".", ms=3)
+    axes[1, 1].axhline(0.0, color="0.5", lw=0.5)
+    axes[1, 1].set_ylabel("Residual, fit - data (deg)")
+    axes[1, 1].set_xlabel("Frequency (Hz)")
+    fig.suptitle(f"{fit.source}: rms relative residual {fit.residual_rms:.3g}")
+    fig.tight_layout()
+    return fig
+
+
+def _save(fig: Any, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+__all__ = ["analysis_figures", "fit_figure", "nyquist_overlay"]
