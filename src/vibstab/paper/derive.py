@@ -1,0 +1,191 @@
+"""Closed forms of Tables 1 and 2 for one to six identical high-pass filters, by sympy.
+
+The paper gives Tables 1 and 2 for up to two (acceleration), three (velocity) and
+four (displacement) filters. This module derives every cell up to six filters from
+the leading-order asymptotic loop, with sympy (the ``paper`` extra, imported lazily),
+so that the derivation is reproducible and the paper's cells are re-derived too.
+
+Velocity and displacement feedback (``alpha >> 1``): the instability is at
+``Omega ~ 1/alpha``, far below resonance, where ``D = 1 - Omega^2 + j 2 zeta Omega ~ 1``.
+With ``x = alpha Omega`` the loop is
+
+    ``L0 ~ K alpha^-m (j x)^m (j x / (1 + j x))^n``,  ``m = 1, K = 2`` (velocity),
+    ``m = 0, K = 1`` (displacement).
+
+``Im L0 = 0`` is a polynomial in ``x``; among its positive roots where ``Re L0 < 0``
+the one with the largest ``|L0|`` sets ``g_max = -1/Re L0``. In closed form
+``x_c = cot(pi/(2n))``, ``g_max/c_crit = (alpha/2) tan(pi/(2n)) / cos^n(pi/(2n))``
+(velocity) and ``x_c = cot(pi/n)``, ``g_max/k = 1 / cos^n(pi/n)`` (displacement).
+
+Acceleration feedback: the instability is just below resonance. To first order in
+``1/alpha`` the filters add the phase lead ``n/(alpha Omega)``:
+``L0 ~ -Omega^2 (1 + j n/(alpha Omega)) / D``. ``Im L0 = 0`` gives
+``Omega_c^2 = n / (n + 2 zeta alpha)`` and, for ``zeta -> 0`` at fixed ``zeta alpha``
+and ``alpha -> inf``, ``g_max/m -> 2 zeta alpha / n``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cache
+from typing import Any
+
+from .._types import Quantity
+
+MAX_FILTERS = 6
+
+
+@dataclass(frozen=True)
+class DerivedCell:
+    """A derived cell of Tables 1 and 2.
+
+    Attributes
+    ----------
+    feedback : str
+        The fed-back quantity.
+    highpass_filters : int
+        Number of identical filters.
+    stable_for_all_gains : bool
+        Whether the leading-order loop never crosses the negative real axis.
+    max_gain_formula, critical_frequency_formula : str
+        The closed forms, in ``alpha`` and ``zeta`` (plain text); "" when stable.
+    max_gain_coefficient : str
+        sympy's exact form of the constant (velocity: ``g_max/(c_crit alpha)``,
+        displacement: ``g_max/k``, acceleration: ``g_max/(m zeta alpha)``).
+    """
+
+    feedback: str
+    highpass_filters: int
+    stable_for_all_gains: bool
+    max_gain_formula: str
+    critical_frequency_formula: str
+    max_gain_coefficient: str
+    _gain_c: float = 0.0
+    _freq_c: float = 0.0
+
+    def max_gain(self, zeta: float, alpha: float) -> float | None:
+        """The closed-form max gain at ``(zeta, alpha)``."""
+        if self.stable_for_all_gains:
+            return None
+        if self.feedback == "acceleration":
+            return self._gain_c * zeta * alpha
+        if self.feedback == "velocity":
+            return self._gain_c * alpha
+        return self._gain_c
+
+    def critical_frequency(self, zeta: float, alpha: float) -> float | None:
+        """The closed-form critical frequency at ``(zeta, alpha)``."""
+        if self.stable_for_all_gains:
+            return None
+        if self.feedback == "acceleration":
+            n = self.highpass_filters
+            return math.sqrt(n / (n + 2.0 * zeta * alpha))
+        return self._freq_c / alpha
+
+
+def trig_max_gain(feedback: Quantity, n: int) -> float | None:
+    """The trigonometric closed form of the constant of ``g_max`` (None if stable).
+
+    Velocity: ``tan(pi/2n) / (2 cos^n(pi/2n))`` (times ``alpha``); displacement:
+    ``1/cos^n(pi/n)``; acceleration: ``2/n`` (times ``zeta alpha``).
+    """
+    if feedback == "acceleration":
+        return 2.0 / n if n >= 1 else None
+    if feedback == "velocity":
+        if n < 2:
+            return None
+        t = math.pi / (2 * n)
+        return math.tan(t) / (2.0 * math.cos(t) ** n)
+    if n < 3:
+        return None
+    return 1.0 / math.cos(math.pi / n) ** n
+
+
+def _low_frequency_cell(feedback: Quantity, n: int) -> DerivedCell:
+    import sympy as sp
+
+    x = sp.symbols("x", positive=True)
+    m, k = (1, 2) if feedback == "velocity" else (0, 1)
+    # (j x)^m (j x)^n / (1 + j x)^n = (j x)^(m+n) (1 - j x)^n / (1 + x^2)^n
+    top = sp.expand(k * (sp.I * x) ** (m + n) * (1 - sp.I * x) ** n)
+    im = sp.expand(sp.im(top))
+    re = sp.expand(sp.re(top)) / (1 + x**2) ** n
+    best: tuple[Any, float] | None = None
+    if im != 0:
+        for r in sp.Poly(im, x).real_roots():
+            if r <= 0:
+                continue
+            val = float(re.subs(x, r))
+            if val < 0.0 and (best is None or -val > best[1]):
+                best = (r, -val)
+    if best is None:
+        return DerivedCell(feedback, n, True, "", "", "")
+    root, mag = best
+    coef = sp.radsimp(sp.simplify(1 / (-re.subs(x, root))))
+    root_s = sp.simplify(root)
+    if feedback == "velocity":
+        gf = f"(alpha/2) tan(pi/{2 * n}) / cos^{n}(pi/{2 * n})"
+        ff = f"cot(pi/{2 * n}) / alpha"
+    else:
+        gf = f"1 / cos^{n}(pi/{n})"
+        ff = f"cot(pi/{n}) / alpha"
+    exact = str(coef) if not coef.has(sp.CRootOf) else f"{float(coef):.15g} (root of a quartic)"
+    return DerivedCell(
+        feedback, n, False, f"{gf} = {float(1 / mag):.6g}" + (" alpha" if m else ""),
+        f"{ff} = {float(root_s):.6g}/alpha", exact, float(1.0 / mag), float(root_s),
+    )
+
+
+def _acceleration_cell(n: int) -> DerivedCell:
+    import sympy as sp
+
+    w2, a, z, s = sp.symbols("W2 alpha zeta s", positive=True)
+    w = sp.sqrt(w2)
+    top = sp.expand(-w2 * (1 + sp.I * n / (a * w)) * (1 - w2 - 2 * sp.I * z * w))
+    sol = sp.solve(sp.Eq(sp.simplify(sp.im(top)), 0), w2)
+    crit = sol[0]
+    den = (1 - w2) ** 2 + 4 * z**2 * w2
+    gain = sp.simplify((-den / sp.re(top)).subs(w2, crit))
+    lead = sp.limit(gain.subs(z, s / a), a, sp.oo)  # s = zeta alpha held fixed
+    coef = sp.simplify(lead / s)
+    return DerivedCell(
+        "acceleration", n, False, f"2 zeta alpha / {n}" if n > 1 else "2 zeta alpha",
+        f"1/sqrt(1 + 2 zeta alpha/{n})" if n > 1 else "1/sqrt(1 + 2 zeta alpha)",
+        str(coef), float(coef), 0.0,
+    )
+
+
+@cache
+def derived_cell(feedback: Quantity, n: int) -> DerivedCell:
+    """Derive (with sympy) the Table 1 and 2 cell for ``n`` identical high-pass filters.
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        The fed-back quantity.
+    n : int
+        Number of filters, 0 to :data:`MAX_FILTERS`.
+
+    Returns
+    -------
+    DerivedCell
+
+    Notes
+    -----
+    See the module docstring for the leading-order loops. ``n = 0`` is the ideal loop,
+    unconditionally stable (Section 2).
+    """
+    if not 0 <= n <= MAX_FILTERS:
+        raise ValueError(f"n must be 0..{MAX_FILTERS}")
+    if n == 0:
+        return DerivedCell(feedback, 0, True, "", "", "")
+    if feedback == "acceleration":
+        return _acceleration_cell(n)
+    return _low_frequency_cell(feedback, n)
+
+
+def all_cells() -> list[DerivedCell]:
+    """Every cell, feedback by feedback, ``n = 0 .. MAX_FILTERS``."""
+    fbs: tuple[Quantity, ...] = ("acceleration", "velocity", "displacement")
+    return [derived_cell(fb, n) for fb in fbs for n in range(MAX_FILTERS + 1)]

@@ -1,0 +1,439 @@
+"""The data behind the paper's figures, computed from the engine (no drawing here).
+
+Each ``figN()`` returns a :class:`FigureData`: panels of curves (arrays) with the
+parameters and the assumptions where the paper leaves a value unstated. Drawing is
+in :mod:`vibstab.paper.draw`.
+
+Conventions of Section 2 (Figs 2 and 3a): the paper's gains there are ``g/m``,
+``g/c`` and ``g/k`` (Eqs 3a-3c); vibstab's velocity gain is ``g/c_crit = zeta g/c``.
+From Section 3 on, the paper uses ``g/c_crit`` (Table 1), as vibstab does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from .._types import GAIN_UNITS, QUANTITIES, FloatArray, Quantity
+from ..blocks import Block, HighPass, LeakyIntegrator
+from ..limits import stability_limits
+from ..loop import Loop, make_loop
+from ..plant import Plant
+from ..plot import frequency_grid
+from ..response import Weighting, mean_square
+
+ZETA = 0.05
+FRACTION = 0.999
+"""Figs 4 to 6 use 99.9 % of each maximum gain (Section 3)."""
+STYLE: dict[str, str] = {"acceleration": "--", "velocity": "-.", "displacement": ":"}
+"""Line styles of Fig. 2a (no control: solid)."""
+
+RIG_MASS_KG = 2.9
+RIG_STIFFNESS_N_PER_M = 2 * 2400.0
+RIG_DAMPING_NS_PER_M = 2 * 18.0
+RIG_POWER_AMP_HIGHPASS_HZ = 0.5
+"""Assumed: the paper fits first-order models to the power amplifiers but gives no corner."""
+RIG_INTEGRATOR_CORNER_HZ = 0.1
+"""Assumed: the corner of the charge amplifier's leaky integrator(s), not given."""
+RIG_FRACTION = 0.999
+"""Assumed for Fig. 9: 'the gain just before the system becomes unstable'."""
+
+
+@dataclass(frozen=True)
+class Curve:
+    """One line of a panel: ``x``, ``y`` and its legend label and line style."""
+
+    label: str
+    x: FloatArray
+    y: FloatArray
+    style: str = "-"
+
+    def __repr__(self) -> str:
+        return f"Curve({self.label!r}, {self.x.size} points, style={self.style!r})"
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One axes of a figure.
+
+    ``kind`` is ``"nyquist"`` (real vs imaginary, the point -1 marked), ``"semilogx"``
+    (frequency axes) or ``"linear"``.
+    """
+
+    title: str
+    kind: Literal["nyquist", "semilogx", "linear"]
+    xlabel: str
+    ylabel: str
+    curves: tuple[Curve, ...]
+    note: str = ""
+    xlim: tuple[float, float] | None = None
+    ylim: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class FigureData:
+    """A figure's data: id (e.g. ``"fig4a"``), panels, parameters and assumptions."""
+
+    id: str
+    title: str
+    panels: tuple[Panel, ...]
+    parameters: dict[str, Any] = field(default_factory=dict)
+    assumptions: tuple[str, ...] = ()
+
+    def caption(self) -> str:
+        """The parameters and assumptions in one line, as written on the figure."""
+        parts = [f"{k} = {_fmt(v)}" for k, v in self.parameters.items()]
+        text = "; ".join(parts)
+        if self.assumptions:
+            text += ". Assumed: " + "; ".join(self.assumptions)
+        return text
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    return str(v)
+
+
+def _db(x: np.ndarray) -> FloatArray:
+    return np.asarray(20.0 * np.log10(np.abs(x)), dtype=float)
+
+
+MOBILITY_DB = r"Mobility $|c\dot X/F_p|$ (dB)"
+OMEGA = r"Non-dimensional frequency $\Omega$"
+
+# --- Section 2 ------------------------------------------------------------------
+
+
+def section2_gain(feedback: Quantity, paper_gain: float, zeta: float = ZETA) -> float:
+    """Convert a Section 2 gain (``g/m``, ``g/c``, ``g/k``) to vibstab's (``g/c_crit``)."""
+    return paper_gain * zeta if feedback == "velocity" else paper_gain
+
+
+def _section2_label(feedback: str) -> str:
+    return {"acceleration": "g/m", "velocity": "g/c", "displacement": "g/k"}[feedback]
+
+
+def fig2a(zeta: float = ZETA, gain: float = 10.0) -> FigureData:
+    """Fig. 2a: closed-loop mobility of the ideal loops (Eqs 3a-3c), gains 10."""
+    W = np.unique(np.concatenate([
+        np.geomspace(0.01, 100.0, 2001),
+        *[w0 + zeta * np.tan(np.linspace(-1.5, 1.5, 61)) * w0
+          for w0 in (1.0, 1.0 / math.sqrt(1 + gain), math.sqrt(1 + gain))]]))
+    W = W[(W >= 0.01) & (W <= 100.0)]
+    curves = [Curve("no control", W, _db(Plant(zeta).mobility(W)), "-")]
+    for fb in QUANTITIES:
+        loop = make_loop(fb, zeta)
+        g = section2_gain(fb, gain, zeta)
+        curves.append(Curve(f"{fb} feedback, {_section2_label(fb)} = {gain:g}", W,
+                            _db(loop.closed_loop_mobility(W, g)), STYLE[fb]))
+    return FigureData(
+        "fig2a", "Fig. 2a: closed-loop mobility, ideal feedback",
+        (Panel("", "semilogx", OMEGA, MOBILITY_DB, tuple(curves)),),
+        {"zeta": zeta, "g/m": gain, "g/c": gain, "g/k": gain, "g/c_crit (velocity)": gain * zeta},
+    )
+
+
+def fig2b(zeta: float = ZETA, gains: FloatArray | None = None,
+          band: tuple[float, float] = (0.01, 100.0)) -> FigureData:
+    """Fig. 2b: change in mean-square mobility over ``0.01 <= Omega <= 100`` against gain.
+
+    Two panels: per logarithmic frequency (``dOmega/Omega``, which reproduces the paper's
+    single dashed line for acceleration and displacement) and white noise
+    (``dOmega``, the weighting the text motivates).
+    """
+    gs = np.linspace(0.0, 10.0, 41) if gains is None else np.asarray(gains, dtype=float)
+    panels = []
+    options: tuple[tuple[Weighting, str], ...] = (
+        ("log", "per logarithmic frequency, dOmega/Omega"), ("uniform", "white noise, dOmega"))
+    for weighting, title in options:
+        curves = []
+        order: tuple[Quantity, ...] = ("velocity", "acceleration", "displacement")
+        for fb in order:
+            loop = make_loop(fb, zeta)
+            y = [mean_square(loop, section2_gain(fb, float(g), zeta), band,
+                             weighting=weighting).ratio_db for g in gs]
+            style = "-" if fb == "velocity" else ("--" if fb == "acceleration" else ":")
+            curves.append(Curve(f"{fb} ({_section2_label(fb)})", gs, np.asarray(y), style))
+        panels.append(Panel(f"weighting: {title}", "linear",
+                            "Non-dimensional gain (g/m, g/c, g/k)",
+                            "Change in mean-square response (dB)", tuple(curves)))
+    return FigureData(
+        "fig2b", "Fig. 2b: change in mean-square response", tuple(panels),
+        {"zeta": zeta, "band": list(band), "gains": [float(gs[0]), float(gs[-1])]},
+        ("the paper does not state its frequency weighting: both are shown",),
+    )
+
+
+def _nyquist_curve(loop: Loop, gain: float, label: str, style: str,
+                   W: FloatArray | None = None) -> Curve:
+    W = frequency_grid(loop, (gain,), lo=1e-4, hi=1e4) if W is None else W
+    L = loop.open_loop(W, gain)
+    return Curve(label, np.asarray(L.real), np.asarray(L.imag), style)
+
+
+def fig3a(zeta: float = ZETA, gain: float = 2.0) -> FigureData:
+    """Fig. 3a: Nyquist plots of the ideal loops (Eqs 4a-4c), gains 2."""
+    curves = [
+        _nyquist_curve(make_loop(fb, zeta), section2_gain(fb, gain, zeta),
+                       f"{fb}, {_section2_label(fb)} = {gain:g}", s)
+        for fb, s in zip(QUANTITIES, ("-", "--", ":"), strict=True)
+    ]
+    return FigureData(
+        "fig3a", "Fig. 3a: Nyquist plots, ideal system",
+        (Panel("", "nyquist", "Real", "Imaginary", tuple(curves)),),
+        {"zeta": zeta, "g/m": gain, "g/c": gain, "g/k": gain},
+    )
+
+
+FIG3B_FILTERS: dict[Quantity, int] = {"acceleration": 1, "velocity": 2, "displacement": 3}
+
+
+def fig3b(zeta: float = ZETA, alpha: float = 2.0, gain: float = 10.0) -> FigureData:
+    """Fig. 3b: Nyquist plots with 1, 2 and 3 high-pass filters, ``alpha = 2``, gain 10."""
+    curves = []
+    for fb, s in zip(QUANTITIES, ("-", "--", ":"), strict=True):
+        n = FIG3B_FILTERS[fb]
+        loop = make_loop(fb, zeta, highpass=n, alpha=alpha)
+        curves.append(_nyquist_curve(loop, section2_gain(fb, gain, zeta),
+                                     f"{fb}, {n} high-pass, {_section2_label(fb)} = {gain:g}", s))
+    return FigureData(
+        "fig3b", "Fig. 3b: Nyquist plots, realistic system",
+        (Panel("", "nyquist", "Real", "Imaginary", tuple(curves)),),
+        {"zeta": zeta, "alpha": alpha, "g/m": gain, "g/c": gain, "g/k": gain,
+         "high-pass filters": dict(FIG3B_FILTERS)},
+        ("non-dimensional gain 10 read as g/c for velocity (Section 2 units), "
+         "i.e. g/c_crit = 0.5",),
+    )
+
+
+# --- Section 3: Fig. 4 ------------------------------------------------------------
+
+FIG4_ALPHA = 10.0
+"""Assumed: the paper does not state alpha for Fig. 4."""
+
+
+def fig4_loop(feedback: Quantity, zeta: float = ZETA, alpha: float = FIG4_ALPHA) -> Loop:
+    """The loop of Fig. 4: 1, 2, 3 high-pass filters (acceleration, velocity, displacement)."""
+    return make_loop(feedback, zeta, highpass=FIG3B_FILTERS[feedback], alpha=alpha)
+
+
+def _mobility_panel(title: str, loop: Loop, gain: float, real_label: str,
+                    lo: float = 1e-3, hi: float = 1e2) -> Panel:
+    W = frequency_grid(loop, (gain,), lo=lo, hi=hi, n=2500)
+    ideal = loop.ideal()
+    W = np.unique(np.concatenate([W, frequency_grid(ideal, (gain,), lo=lo, hi=hi, n=10)]))
+    curves = (
+        Curve("no control", W, _db(loop.plant.mobility(W)), "-"),
+        Curve(f"ideal, {loop.gain_unit} = {gain:.4g}", W, _db(ideal.closed_loop_mobility(W, gain)),
+              ":"),
+        Curve(real_label, W, _db(loop.closed_loop_mobility(W, gain)), "--"),
+    )
+    return Panel(title, "semilogx", OMEGA, MOBILITY_DB, curves)
+
+
+def fig4(zeta: float = ZETA, alpha: float = FIG4_ALPHA) -> list[FigureData]:
+    """Figs 4a-c: closed-loop mobility at 99.9 % of the max gain with 1, 2, 3 filters."""
+    out = []
+    for letter, fb in zip("abc", QUANTITIES, strict=True):
+        loop = fig4_loop(fb, zeta, alpha)
+        lim = stability_limits(loop)
+        assert lim.max_gain is not None
+        g = FRACTION * lim.max_gain
+        n = FIG3B_FILTERS[fb]
+        panel = _mobility_panel(
+            f"{fb} feedback, {n} high-pass filter(s)", loop, g,
+            f"{n} high-pass, {loop.gain_unit} = {g:.4g} (99.9 % of {lim.max_gain:.4g})")
+        out.append(FigureData(
+            f"fig4{letter}", f"Fig. 4{letter}: closed-loop mobility, {fb} feedback",
+            (panel,),
+            {"zeta": zeta, "alpha": alpha, "high-pass filters": n, "gain_unit": loop.gain_unit,
+             "exact max gain": lim.max_gain, "gain": g,
+             "critical frequency": lim.critical_frequency},
+            (f"alpha = {alpha:g} (not stated in the paper)",),
+        ))
+    return out
+
+
+# --- Section 4: Figs 5 and 6 ------------------------------------------------------
+
+TAU = 0.1
+
+
+def delay_loop(feedback: Quantity, zeta: float = ZETA, tau: float = TAU) -> Loop:
+    """The loop of Figs 5 and 6: a pure delay ``tau``."""
+    return make_loop(feedback, zeta, delay=tau)
+
+
+def fig5(zeta: float = ZETA, tau: float = TAU) -> FigureData:
+    """Fig. 5: Nyquist plots with a delay ``tau = 0.1`` at 99.9 % of each max gain."""
+    curves = []
+    gains: dict[str, float] = {}
+    for fb, s in zip(QUANTITIES, ("-", "--", ":"), strict=True):
+        loop = delay_loop(fb, zeta, tau)
+        lim = stability_limits(loop)
+        assert lim.max_gain is not None
+        g = FRACTION * lim.max_gain
+        gains[f"{fb} ({loop.gain_unit})"] = g
+        W = frequency_grid(loop, (g,), lo=1e-3, hi=200.0, n=6000)
+        curves.append(_nyquist_curve(loop, g, f"{fb}, {loop.gain_unit} = {g:.4g}", s, W))
+    return FigureData(
+        "fig5", "Fig. 5: Nyquist plots with a time delay",
+        (Panel("", "nyquist", "Real", "Imaginary", tuple(curves)),),
+        {"zeta": zeta, "tau": tau, "gains (99.9 % of max)": gains},
+        ("frequency range 0.001 <= Omega <= 200",),
+    )
+
+
+def fig6(zeta: float = ZETA, tau: float = TAU) -> list[FigureData]:
+    """Figs 6a-c: closed-loop mobility with a delay ``tau = 0.1`` at 99.9 % of the max gain."""
+    out = []
+    for letter, fb in zip("abc", QUANTITIES, strict=True):
+        loop = delay_loop(fb, zeta, tau)
+        lim = stability_limits(loop)
+        assert lim.max_gain is not None
+        g = FRACTION * lim.max_gain
+        panel = _mobility_panel(f"{fb} feedback, tau = {tau:g}", loop, g,
+                                f"delay, {loop.gain_unit} = {g:.4g} (99.9 % of max)",
+                                lo=0.01, hi=100.0)
+        out.append(FigureData(
+            f"fig6{letter}", f"Fig. 6{letter}: closed-loop mobility with delay, {fb} feedback",
+            (panel,),
+            {"zeta": zeta, "tau": tau, "gain_unit": loop.gain_unit, "exact max gain": lim.max_gain,
+             "gain": g, "critical frequency": lim.critical_frequency},
+        ))
+    return out
+
+
+# --- Section 5: the rig, Figs 8 and 9 ---------------------------------------------
+
+
+def rig_plant() -> Plant:
+    """The Section 5 rig: 2.9 kg on two mounts of 2.4 kN/m and 18 N s/m each."""
+    return Plant.physical(RIG_MASS_KG, RIG_STIFFNESS_N_PER_M, RIG_DAMPING_NS_PER_M)
+
+
+def rig_loop(
+    feedback: Quantity, cutoff_hz: float, *,
+    power_amp_hz: float = RIG_POWER_AMP_HIGHPASS_HZ,
+    integrator_hz: float = RIG_INTEGRATOR_CORNER_HZ,
+) -> Loop:
+    """Build the rig's loop from the accelerometer to the shaker.
+
+    Charge amplifier (high-pass ``cutoff_hz``), one leaky integrator per integration
+    (velocity, displacement), power amplifier (high-pass ``power_amp_hz``).
+    """
+    plant = rig_plant()
+    fn = plant.natural_frequency_hz
+    chain: list[Block] = [HighPass.from_corner_hz(cutoff_hz, fn)]
+    for _ in range(QUANTITIES.index(feedback)):
+        chain.append(LeakyIntegrator(fn / integrator_hz))
+    chain.append(HighPass.from_corner_hz(power_amp_hz, fn))
+    return Loop.from_sensor(plant, "acceleration", chain)
+
+
+FIG8: tuple[tuple[str, Quantity, float], ...] = (
+    ("a", "acceleration", 0.2), ("b", "velocity", 1.0), ("c", "velocity", 10.0),
+    ("d", "displacement", 1.0),
+)
+RIG_ASSUMPTIONS = (
+    f"power amplifier: first-order high-pass at {RIG_POWER_AMP_HIGHPASS_HZ:g} Hz (not given)",
+    f"integrator(s): leaky, corner {RIG_INTEGRATOR_CORNER_HZ:g} Hz (not given)",
+)
+
+
+def _rig_parameters(loop: Loop, cutoff: float) -> dict[str, Any]:
+    pl = loop.plant
+    return {"mass_kg": RIG_MASS_KG, "stiffness_n_per_m": RIG_STIFFNESS_N_PER_M,
+            "damping_ns_per_m": RIG_DAMPING_NS_PER_M, "zeta": pl.zeta,
+            "natural_frequency_hz": pl.natural_frequency_hz, "charge_amp_cutoff_hz": cutoff,
+            "power_amp_highpass_hz": RIG_POWER_AMP_HIGHPASS_HZ,
+            "integrator_corner_hz": RIG_INTEGRATOR_CORNER_HZ}
+
+
+def fig8() -> list[FigureData]:
+    """Figs 8a-d (simulation): Nyquist plots of the rig at unit normalised gain.
+
+    The paper does not say which gain its Fig. 8 shows; ``L0`` (unit normalised gain)
+    is drawn, so the locus crosses the negative real axis at ``-1/g_max``.
+    """
+    out = []
+    for letter, fb, cutoff in FIG8:
+        loop = rig_loop(fb, cutoff)
+        lim = stability_limits(loop)
+        W = frequency_grid(loop, (), lo=1e-4, hi=1e3)
+        curve = _nyquist_curve(loop, 1.0, f"simulation, {loop.gain_unit} = 1", "-", W)
+        params = _rig_parameters(loop, cutoff)
+        params.update({"gain": 1.0, "gain_unit": loop.gain_unit, "exact max gain": lim.max_gain,
+                       "exact max gain (SI)": lim.max_gain_si, "si_unit": loop.si_unit,
+                       "critical frequency (Hz)": lim.critical_frequency_hz})
+        out.append(FigureData(
+            f"fig8{letter}", f"Fig. 8{letter}: {fb} feedback, {cutoff:g} Hz cut-off (simulation)",
+            (Panel(f"{fb}, {cutoff:g} Hz cut-off", "nyquist", "Real", "Imaginary", (curve,)),),
+            params, (*RIG_ASSUMPTIONS, "plotted at unit normalised gain (L0)"),
+        ))
+    return out
+
+
+def fig9() -> list[FigureData]:
+    """Figs 9a-b (simulation): the rig's mobility with velocity feedback, 1 and 10 Hz."""
+    out = []
+    for letter, cutoff in (("a", 1.0), ("b", 10.0)):
+        loop = rig_loop("velocity", cutoff)
+        lim = stability_limits(loop)
+        assert lim.max_gain is not None
+        g = RIG_FRACTION * lim.max_gain
+        pl = loop.plant
+        fn = pl.natural_frequency_hz
+        W = frequency_grid(loop, (g,), lo=0.1 / fn, hi=1000.0 / fn, n=2500)
+        assert pl.damping_ns_per_m is not None
+        c = pl.damping_ns_per_m
+        # dimensional mobility Xdot/F = (c Xdot/F) / c, in dB re 1 m/(N s)
+        curves = (
+            Curve("no control", W * fn, _db(pl.mobility(W) / c), "--"),
+            Curve(f"with control, {loop.gain_to_si(g):.4g} N s/m", W * fn,
+                  _db(loop.closed_loop_mobility(W, g) / c), "-"),
+        )
+        params = _rig_parameters(loop, cutoff)
+        params.update({"gain_unit": loop.gain_unit, "gain": g, "gain (N s/m)": loop.gain_to_si(g),
+                       "exact max gain": lim.max_gain, "exact max gain (N s/m)": lim.max_gain_si,
+                       "critical frequency (Hz)": lim.critical_frequency_hz})
+        out.append(FigureData(
+            f"fig9{letter}", f"Fig. 9{letter}: velocity feedback, {cutoff:g} Hz cut-off "
+            "(simulation)",
+            (Panel(f"velocity feedback, {cutoff:g} Hz cut-off", "semilogx", "Frequency (Hz)",
+                   "Mobility (dB re 1 m/(N s))", curves),),
+            params, (*RIG_ASSUMPTIONS, "gain: 99.9 % of the exact max gain"),
+        ))
+    return out
+
+
+def all_figures() -> list[FigureData]:
+    """Every figure of the report, in the paper's order."""
+    return [fig2a(), fig2b(), fig3a(), fig3b(), *fig4(), fig5(), *fig6(), *fig8(), *fig9()]
+
+
+__all__ = [
+    "GAIN_UNITS",
+    "Curve",
+    "FigureData",
+    "Panel",
+    "all_figures",
+    "fig2a",
+    "fig2b",
+    "fig3a",
+    "fig3b",
+    "fig4",
+    "fig5",
+    "fig6",
+    "fig8",
+    "fig9",
+    "rig_loop",
+]
