@@ -147,7 +147,7 @@ def _grid(loop: Loop, band: tuple[float, float], n: int = 4000) -> FloatArray:
     if zeta < 1.0:
         pts.append(1.0 + zeta * np.tan(np.linspace(-1.5, 1.5, 201)))
     W = np.unique(np.concatenate(pts))
-    return np.asarray(W[(W >= band[0]) & (W <= band[1])])
+    return np.asarray(W[(band[0] <= W) & (band[1] >= W)])
 
 
 def attenuation(loop: Loop, gain: float, band_hz: tuple[float, float]) -> Attenuation:
@@ -213,7 +213,8 @@ def _strategies(rig: Rig, gm_db: float, band_hz: tuple[float, float]) -> tuple[S
             att, note = None, "stable for every gain: the instrumentation does not limit it"
         out.append(Strategy(
             integrators=n, feedback=loop.feedback, si_unit=SI_UNITS[loop.feedback],
-            max_gain_si=_fin(lim.max_gain_si), critical_frequency_hz=_fin(lim.critical_frequency_hz),
+            max_gain_si=_fin(lim.max_gain_si),
+            critical_frequency_hz=_fin(lim.critical_frequency_hz),
             recommended_gain_si=None if g is None else loop.gain_to_si(g), attenuation=att,
             note=note))
     return tuple(out)
@@ -222,7 +223,7 @@ def _strategies(rig: Rig, gm_db: float, band_hz: tuple[float, float]) -> tuple[S
 def _max_gain_with(rig: Rig, i: int, key: str, value: float) -> float | None:
     e = rig.chain[i]
     chain = list(rig.chain)
-    chain[i] = replace(e, **{key: value})
+    chain[i] = replace(e, corner_hz=value) if key == "corner_hz" else replace(e, seconds=value)
     loop = rig.with_chain(tuple(chain)).loop()
     try:
         lim = loop_limits(loop)

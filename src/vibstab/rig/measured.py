@@ -137,7 +137,7 @@ class Measured(Block):
 
     def _inside(self, W: FloatArray) -> FloatArray:
         tol = 1e-12
-        return np.asarray((W >= self.Omega[0] * (1 - tol)) & (W <= self.Omega[-1] * (1 + tol)))
+        return np.asarray((self.Omega[0] * (1 - tol) <= W) & (self.Omega[-1] * (1 + tol) >= W))
 
     def response(self, Omega: ArrayLike) -> ComplexArray:
         """Interpolated response at normalised frequencies; NaN outside the range."""

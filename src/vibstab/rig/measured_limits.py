@@ -155,9 +155,10 @@ def sup_magnitude(f: Factors, a: float, b: float) -> float:
     cand: list[float] = []
     crit = (num.deriv() * den - num * den.deriv()).trim()
     if crit.degree() >= 1:
-        for r in crit.roots():
-            if abs(r.imag) <= 1e-6 * max(abs(r), 1e-300) and a <= r.real <= b and r.real > 0:
-                cand.append(float(r.real))
+        for r in np.asarray(crit.roots(), dtype=complex):
+            x = float(r.real)
+            if abs(r.imag) <= 1e-6 * max(abs(r), 1e-300) and a <= x <= b and x > 0.0:
+                cand.append(x)
     hi_end = b if math.isfinite(b) else max(1e6 * max(a, 1.0), 1e6 * float(np.max(f.scales(),
                                                                                   initial=1.0)))
     lo_end = a if a > 0.0 else 1e-6 * min(b, float(np.min(f.scales(), initial=1.0)))

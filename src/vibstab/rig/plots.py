@@ -34,7 +34,13 @@ def _omega_grid(a: RigAnalysis) -> FloatArray:
 
 
 def _hz_axis(ax: Axes, fn: float) -> None:
-    sec = ax.secondary_xaxis("top", functions=(lambda w: w * fn, lambda f: f / fn))
+    def to_hz(w: Any) -> Any:
+        return np.asarray(w) * fn
+
+    def to_omega(f: Any) -> Any:
+        return np.asarray(f) / fn
+
+    sec = ax.secondary_xaxis("top", functions=(to_hz, to_omega))
     sec.set_xlabel("Frequency (Hz)")
 
 

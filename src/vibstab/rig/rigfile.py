@@ -301,7 +301,8 @@ class _Reader:
             for x in value)
         if not ok:
             raise self.err(key, value, "a non-empty list of finite numbers")
-        return tuple(float(x) for x in value)  # type: ignore[union-attr]
+        assert isinstance(value, list)
+        return tuple(float(x) for x in value)
 
 
 def parse_rig(data: dict[str, Any], source: str | Path = "<rig>",

@@ -67,7 +67,7 @@ class SyntheticDevice:
 
     def frequencies(self) -> FloatArray:
         """The sampled frequencies in Hz."""
-        n = int(round(self.per_decade * math.log10(self.f_hi_hz / self.f_lo_hz))) + 1
+        n = round(self.per_decade * math.log10(self.f_hi_hz / self.f_lo_hz)) + 1
         return np.asarray(np.geomspace(self.f_lo_hz, self.f_hi_hz, n))
 
     def exact(self, frequency_hz: FloatArray) -> ComplexArray:
