@@ -74,7 +74,11 @@ HARD = [
 CASES = HARD + random_specs(404, 8) + random_specs(405, 8, delay=True)
 
 
-@pytest.mark.parametrize("spec", CASES, ids=lambda s: f"{s.feedback[:3]}-z{s.zeta:.1g}-t{s.tau:.1g}")
+def _id(s: Spec) -> str:
+    return f"{s.feedback[:3]}-z{s.zeta:.1g}-t{s.tau:.1g}"
+
+
+@pytest.mark.parametrize("spec", CASES, ids=_id)
 def test_crossings_agree_with_mpmath(spec):
     ew, eg, accuracy = max_crossing_errors(spec)
     # measured worst 3.8e-15 (benchmarks/agreement.py); the target is 1e-10
