@@ -36,8 +36,10 @@ RIG_STIFFNESS_N_PER_M = 2 * 2400.0
 RIG_DAMPING_NS_PER_M = 2 * 18.0
 RIG_POWER_AMP_HIGHPASS_HZ = 0.5
 """Assumed: the paper fits first-order models to the power amplifiers but gives no corner."""
-RIG_INTEGRATOR_CORNER_HZ = 0.1
-"""Assumed: the corner of the charge amplifier's leaky integrator(s), not given."""
+RIG_INTEGRATOR_CORNER_HZ: float | None = None
+"""Assumed: the charge amplifier's leaky integrator(s) have the amplifier's cut-off as
+their corner (its lower-frequency-limit setting acts on the whole amplifier); None means
+"equal to the cut-off". The paper does not say."""
 RIG_FRACTION = 0.999
 """Assumed for Fig. 9: 'the gain just before the system becomes unstable'."""
 
@@ -323,15 +325,18 @@ def rig_plant() -> Plant:
 def rig_loop(
     feedback: Quantity, cutoff_hz: float, *,
     power_amp_hz: float = RIG_POWER_AMP_HIGHPASS_HZ,
-    integrator_hz: float = RIG_INTEGRATOR_CORNER_HZ,
+    integrator_hz: float | None = RIG_INTEGRATOR_CORNER_HZ,
 ) -> Loop:
     """Build the rig's loop from the accelerometer to the shaker.
 
     Charge amplifier (high-pass ``cutoff_hz``), one leaky integrator per integration
-    (velocity, displacement), power amplifier (high-pass ``power_amp_hz``).
+    (velocity, displacement) of corner ``integrator_hz`` (the cut-off if None), power
+    amplifier (high-pass ``power_amp_hz``).
     """
     plant = rig_plant()
     fn = plant.natural_frequency_hz
+    if integrator_hz is None:
+        integrator_hz = cutoff_hz
     chain: list[Block] = [HighPass.from_corner_hz(cutoff_hz, fn)]
     for _ in range(QUANTITIES.index(feedback)):
         chain.append(LeakyIntegrator(fn / integrator_hz))
@@ -345,7 +350,7 @@ FIG8: tuple[tuple[str, Quantity, float], ...] = (
 )
 RIG_ASSUMPTIONS = (
     f"power amplifier: first-order high-pass at {RIG_POWER_AMP_HIGHPASS_HZ:g} Hz (not given)",
-    f"integrator(s): leaky, corner {RIG_INTEGRATOR_CORNER_HZ:g} Hz (not given)",
+    "integrator(s): leaky, corner equal to the charge amplifier's cut-off (not given)",
 )
 
 
@@ -355,7 +360,8 @@ def _rig_parameters(loop: Loop, cutoff: float) -> dict[str, Any]:
             "damping_ns_per_m": RIG_DAMPING_NS_PER_M, "zeta": pl.zeta,
             "natural_frequency_hz": pl.natural_frequency_hz, "charge_amp_cutoff_hz": cutoff,
             "power_amp_highpass_hz": RIG_POWER_AMP_HIGHPASS_HZ,
-            "integrator_corner_hz": RIG_INTEGRATOR_CORNER_HZ}
+            "integrator_corner_hz": cutoff if RIG_INTEGRATOR_CORNER_HZ is None
+            else RIG_INTEGRATOR_CORNER_HZ}
 
 
 def fig8() -> list[FigureData]:
