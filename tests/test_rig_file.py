@@ -169,3 +169,27 @@ def test_default_rig_is_the_section5_rig() -> None:
     assert rig.has_measured
     assert rig.gain_margin_db == 6.0
     assert "power_amp.csv" in rig.describe()
+
+
+def test_invalid_block_names_file_and_element(tmp_path: Path) -> None:
+    text = ANALYTIC + '[[chain]]\ntype = "rational"\nnum = [1.0]\nden = [1.0, -1.0]\n'
+    words = r"rig\.toml: \[\[chain\]\] no\. 5 \(type = rational\)"
+    with pytest.raises(ParameterError, match=words):
+        load_rig(_rig(tmp_path, text))
+
+
+def test_measured_bound_outside_the_range(tmp_path: Path) -> None:
+    # a flat amplifier measured 0.01 Hz to 100 kHz: assessable with the default bound,
+    # "cannot assess" when the user says it may have 1e4 times more gain out of band
+    (tmp_path / "amp.csv").write_text("frequency_hz,real,imag\n0.01,1,0\n1e5,1,0\n")
+    base = ANALYTIC + '[[chain]]\ntype = "measured"\nfile = "amp.csv"\n'
+    from vibstab.rig import measured_limits
+
+    lim = measured_limits(load_rig(_rig(tmp_path, base)).loop())
+    assert lim.assessable
+    loud = load_rig(_rig(tmp_path, base + "max_magnitude_outside = 1e4\n", "loud.toml"))
+    lim2 = measured_limits(loud.loop())
+    assert not lim2.assessable
+    assert lim2.gain_checked_up_to == pytest.approx(lim.gain_checked_up_to / 1e4)
+    with pytest.raises(ParameterError, match="max_magnitude_outside must be"):
+        load_rig(_rig(tmp_path, base + "max_magnitude_outside = -1\n", "bad.toml"))

@@ -28,6 +28,8 @@ from .rigfile import ChainElement, Rig
 DEFAULT_GAIN_MARGIN_DB = 6.0
 DEFAULT_INTEGRATOR_HZ = 0.1
 """Corner of an integrator added by a strategy when the rig has none to copy."""
+MIN_USEFUL_CHANGE_PERCENT = 0.1
+"""A corner change must raise the max gain by more than this to be recommended."""
 SENSITIVITY_STEP = 1.01
 """Relative step of the central difference of ``d ln g_max / d ln f``."""
 
@@ -204,6 +206,9 @@ def _strategies(rig: Rig, gm_db: float, band_hz: tuple[float, float]) -> tuple[S
         loop = r.loop()
         lim = loop_limits(loop)
         g = _recommended(lim, gm_db)
+        added = n - rig.integrators
+        extra = (f"; {added} integrator(s) added at {DEFAULT_INTEGRATOR_HZ:g} Hz"
+                 if added > 0 and rig.integrators == 0 else "")
         if lim.max_gain is not None:
             att = attenuation(loop, g, band_hz) if g is not None else None
             note = "" if g is not None else "stable up to the checked gain only"
@@ -216,7 +221,7 @@ def _strategies(rig: Rig, gm_db: float, band_hz: tuple[float, float]) -> tuple[S
             max_gain_si=_fin(lim.max_gain_si),
             critical_frequency_hz=_fin(lim.critical_frequency_hz),
             recommended_gain_si=None if g is None else loop.gain_to_si(g), attenuation=att,
-            note=note))
+            note=(note + extra).lstrip("; ")))
     return tuple(out)
 
 
@@ -324,7 +329,8 @@ def analyse(
                ) if ranked else None
     g0_si = _fin(lim.max_gain_si)
     changes = _corner_changes(rig, g0_si) if g0_si is not None else ()
-    gains = [c for c in changes if c.change_percent is not None]
+    gains = [c for c in changes if c.change_percent is not None
+             and c.change_percent > MIN_USEFUL_CHANGE_PERCENT]
     best_change = max(gains, key=lambda c: c.change_percent or 0.0) if gains else None
     return RigAnalysis(
         rig=rig, loop=loop, limits=lim, assessable=assessable, reason=reason,
@@ -441,7 +447,8 @@ def to_text(a: RigAnalysis) -> str:
                         f"{_f(s.max_gain_si, '.4g', s.si_unit):<14} at "
                         f"{_f(s.critical_frequency_hz, '.4g', 'Hz'):<10}: mean square "
                         f"{-s.attenuation.mean_square_db:+.2f} dB, peak "
-                        f"{-s.attenuation.resonance_peak_db:+.2f} dB{best}")
+                        f"{-s.attenuation.resonance_peak_db:+.2f} dB{best}"
+                        + (f" ({s.note})" if s.note else ""))
         else:
             rows.append(f"  {s.integrators} integrator(s), {s.feedback:<12} {s.note}")
     if a.corner_changes:
@@ -453,6 +460,9 @@ def to_text(a: RigAnalysis) -> str:
             rows.append(f"  {c.element}. {c.label:<28} {c.old_value:g} -> {c.new_value:g} "
                         f"{unit}: {_f(c.max_gain_si, '.4g', u)} "
                         f"({_f(c.change_percent, '+.1f')} %){el if c.factor == 0.5 else ''}")
+    if a.best_change is None and a.corner_changes:
+        rows.append(f"best change           none: no change above raises the max gain by more "
+                    f"than {MIN_USEFUL_CHANGE_PERCENT:g} %")
     if a.best_change is not None:
         c = a.best_change
         rows.append(f"best change           {c.label}: {c.old_value:g} -> {c.new_value:g} "

@@ -28,6 +28,9 @@ class Measured(Block):
         A label (the file name, say).
     natural_frequency_hz : float, optional
         The plant's natural frequency used to normalise, kept to report in Hz.
+    max_magnitude_outside : float, optional
+        A bound of ``|H|`` outside the measured range; by default the largest
+        measured magnitude (a device with no more gain out of band than in band).
 
     Notes
     -----
@@ -51,6 +54,7 @@ class Measured(Block):
     values: ComplexArray
     name: str = "measured"
     natural_frequency_hz: float | None = None
+    max_magnitude_outside: float | None = None
     _log_w: FloatArray = field(init=False, repr=False)
     _log_mag: FloatArray = field(init=False, repr=False)
     _phase: FloatArray = field(init=False, repr=False)
@@ -67,6 +71,9 @@ class Measured(Block):
             raise ParameterError("Omega", "array", "strictly increasing finite numbers > 0")
         if not (np.all(np.isfinite(H)) and np.all(H != 0.0)):
             raise ParameterError("values", "array", "finite nonzero complex numbers")
+        b = self.max_magnitude_outside
+        if b is not None and not (math.isfinite(b) and b > 0.0):
+            raise ParameterError("max_magnitude_outside", b, "a finite number > 0")
         object.__setattr__(self, "Omega", W)
         object.__setattr__(self, "values", H)
         object.__setattr__(self, "_log_w", np.log(W))
@@ -80,6 +87,7 @@ class Measured(Block):
         natural_frequency_hz: float,
         *,
         normalise: bool = True,
+        max_magnitude_outside: float | None = None,
     ) -> Measured:
         """Build from a response in Hz and the plant's natural frequency in Hz.
 
@@ -94,6 +102,8 @@ class Measured(Block):
             passband gain and its gain is counted in the loop's feedback gain
             (as for every analytic block). If False the measured gain stays in the
             block and the feedback gain is the rest of the loop.
+        max_magnitude_outside : float, optional
+            Bound of the (normalised) magnitude outside the measured range.
         """
         fn = float(natural_frequency_hz)
         if not (math.isfinite(fn) and fn > 0.0):
@@ -102,7 +112,7 @@ class Measured(Block):
         H = response.values
         if normalise:
             H = H / float(np.max(np.abs(H)))
-        return cls(response.frequency_hz / fn, H, response.source, fn)
+        return cls(response.frequency_hz / fn, H, response.source, fn, max_magnitude_outside)
 
     @property
     def omega_min(self) -> float:
@@ -118,6 +128,13 @@ class Measured(Block):
     def max_magnitude(self) -> float:
         """Largest measured ``|H|``."""
         return float(np.exp(np.max(self._log_mag)))
+
+    @property
+    def bound_outside(self) -> float:
+        """The bound of ``|H|`` outside the measured range used by the limits."""
+        if self.max_magnitude_outside is not None:
+            return float(self.max_magnitude_outside)
+        return self.max_magnitude
 
     def logmag(self, Omega: ArrayLike) -> FloatArray:
         """Interpolated ``log |H|``; NaN outside the measured range."""

@@ -277,8 +277,9 @@ def measured_limits(
         part can vary between samples).
     outside_magnitude : float, optional
         Bound of ``prod |M_i|`` outside the measured range; by default the product
-        of the largest measured magnitudes (a device has no more gain outside its
-        measured band than inside it: state otherwise here).
+        of each block's :attr:`Measured.bound_outside` (its largest measured
+        magnitude unless stated: a device has no more gain outside its measured band
+        than inside it).
 
     Returns
     -------
@@ -336,7 +337,7 @@ def measured_limits(
         mag = float(np.exp(logmag(np.array([w]))[0]))
         crossings.append(Crossing(frequency=w, real=-mag, direction=d))
         events.append((1.0 / mag, 2.0 * d, w))
-    m_out = (float(np.prod([m.max_magnitude for m in measured]))
+    m_out = (float(np.prod([m.bound_outside for m in measured]))
              if outside_magnitude is None else float(outside_magnitude))
     b_low = sup_magnitude(f, 0.0, lo) * m_out
     b_high = sup_magnitude(f, hi, math.inf) * m_out

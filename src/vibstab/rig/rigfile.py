@@ -39,7 +39,10 @@ Chain types and their keys (every entry may also have ``name``):
 ``delay``        ``seconds``: ``exp(-s T)``
 ``rational``     ``num``, ``den``: coefficients in ``s`` (rad/s), highest power first
 ``measured``     ``file`` (CSV), ``normalise`` (default true: divide by the largest
-                 measured magnitude, so the gain is in the feedback gain)
+                 measured magnitude, so the gain is in the feedback gain),
+                 ``max_magnitude_outside`` (bound of the block's magnitude outside
+                 the measured range, after normalising; default its largest
+                 measured magnitude)
 ===============  ==============================================================
 """
 
@@ -72,7 +75,7 @@ CHAIN_KEYS: dict[str, tuple[str, ...]] = {
     "measured": ("file",),
 }
 """Required keys of each chain type."""
-_OPTIONAL = {"measured": ("normalise",)}
+_OPTIONAL = {"measured": ("normalise", "max_magnitude_outside")}
 DEFAULT_RIG = "section5_rig.toml"
 
 
@@ -126,6 +129,7 @@ class ChainElement:
     file: Path | None = None
     response: FrequencyResponse | None = field(default=None, repr=False, compare=False)
     normalise: bool = True
+    max_magnitude_outside: float | None = None
 
     def block(self, natural_frequency_hz: float) -> Block:
         """The normalised block for a plant of natural frequency ``natural_frequency_hz``."""
@@ -151,7 +155,8 @@ class ChainElement:
             assert self.num is not None and self.den is not None
             return Rational.from_s(self.num, self.den, fn)
         assert self.response is not None
-        return Measured.from_response(self.response, fn, normalise=self.normalise)
+        return Measured.from_response(self.response, fn, normalise=self.normalise,
+                                      max_magnitude_outside=self.max_magnitude_outside)
 
     def label(self) -> str:
         """Name and parameters in SI units."""
@@ -394,6 +399,13 @@ def parse_rig(data: dict[str, Any], source: str | Path = "<rig>",
     if rig.integrators > n_max:
         raise r.err("[[chain]] integrators", rig.integrators,
                     f"at most {n_max} with a {q} sensor (displacement is the last quantity)")
+    fn = rig.natural_frequency_hz
+    for i, e in enumerate(chain, start=1):
+        try:
+            e.block(fn)
+        except VibstabError as exc:
+            raise r.err(f"[[chain]] no. {i} (type = {e.type})", e.label(),
+                        f"a valid block ({exc})") from None
     return rig
 
 
@@ -427,9 +439,12 @@ def _element(r: _Reader, i: int, e: object, base: Path) -> ChainElement:
     norm = e.get("normalise", True)
     if not isinstance(norm, bool):
         raise r.err(f"{w} normalise", norm, "true or false")
+    bound = e.get("max_magnitude_outside")
+    if bound is not None:
+        bound = r.positive(f"{w} max_magnitude_outside", bound)
     path = Path(f) if Path(f).is_absolute() else base / f
     return ChainElement(t, name or Path(f).stem, file=path, response=read_response(path),
-                        normalise=norm)
+                        normalise=norm, max_magnitude_outside=bound)
 
 
 def load_rig(path: str | Path | None = None) -> Rig:
