@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from functools import cache
 from typing import Literal
 
 import numpy as np
@@ -53,6 +54,7 @@ def _pct(x: float | None) -> str:
     return "n/a" if x is None else f"{100.0 * x:+.3g} %"
 
 
+@cache
 def _lim(loop: Loop) -> tuple[float, float]:
     lim = stability_limits(loop)
     assert lim.max_gain is not None and lim.critical_frequency is not None

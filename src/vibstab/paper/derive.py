@@ -122,8 +122,10 @@ def _low_frequency_cell(feedback: Quantity, n: int) -> DerivedCell:
     if best is None:
         return DerivedCell(feedback, n, True, "", "", "")
     root, mag = best
-    coef = sp.radsimp(sp.simplify(1 / (-re.subs(x, root))))
-    root_s = sp.simplify(root)
+    value = 1 / (-re.subs(x, root))
+    exact_form = not value.has(sp.CRootOf)
+    coef = sp.radsimp(sp.simplify(value)) if exact_form else value
+    root_s = sp.simplify(root) if exact_form else root
     if feedback == "velocity":
         gf = f"(alpha/2) tan(pi/{2 * n}) / cos^{n}(pi/{2 * n})"
         ff = f"cot(pi/{2 * n}) / alpha"
@@ -137,18 +139,31 @@ def _low_frequency_cell(feedback: Quantity, n: int) -> DerivedCell:
     )
 
 
+@cache
+def acceleration_general() -> tuple[Any, Any]:
+    """sympy's ``(Omega_c^2, g_max/(m zeta alpha))`` for ``n`` filters, ``n`` a symbol.
+
+    From the first-order loop ``L0 ~ -Omega^2 (1 + j n/(alpha Omega)) / D``: ``Im L0 = 0``
+    gives ``Omega_c^2``; ``g_max = -1/Re L0`` there, taken to ``alpha -> inf`` with
+    ``s = zeta alpha`` fixed, divided by ``s``.
+    """
+    import sympy as sp
+
+    w2, a, z, s, n = sp.symbols("W2 alpha zeta s n", positive=True)
+    w = sp.sqrt(w2)
+    top = sp.expand(-w2 * (1 + sp.I * n / (a * w)) * (1 - w2 - 2 * sp.I * z * w))
+    crit = sp.solve(sp.Eq(sp.simplify(sp.im(top)), 0), w2)[0]
+    den = (1 - w2) ** 2 + 4 * z**2 * w2
+    gain = sp.simplify((-den / sp.re(top)).subs(w2, crit))
+    lead = sp.limit(gain.subs(z, s / a), a, sp.oo)
+    return sp.simplify(crit), sp.simplify(lead / s)
+
+
 def _acceleration_cell(n: int) -> DerivedCell:
     import sympy as sp
 
-    w2, a, z, s = sp.symbols("W2 alpha zeta s", positive=True)
-    w = sp.sqrt(w2)
-    top = sp.expand(-w2 * (1 + sp.I * n / (a * w)) * (1 - w2 - 2 * sp.I * z * w))
-    sol = sp.solve(sp.Eq(sp.simplify(sp.im(top)), 0), w2)
-    crit = sol[0]
-    den = (1 - w2) ** 2 + 4 * z**2 * w2
-    gain = sp.simplify((-den / sp.re(top)).subs(w2, crit))
-    lead = sp.limit(gain.subs(z, s / a), a, sp.oo)  # s = zeta alpha held fixed
-    coef = sp.simplify(lead / s)
+    _, coef_n = acceleration_general()
+    coef = sp.simplify(coef_n.subs(sp.Symbol("n", positive=True), n))
     return DerivedCell(
         "acceleration", n, False, f"2 zeta alpha / {n}" if n > 1 else "2 zeta alpha",
         f"1/sqrt(1 + 2 zeta alpha/{n})" if n > 1 else "1/sqrt(1 + 2 zeta alpha)",

@@ -75,3 +75,9 @@ def save(fig_data: FigureData, out_dir: Path, dpi: int = 110) -> tuple[list[Path
     p_png.write_bytes(png.getvalue())
     p_svg.write_text(svg.getvalue(), encoding="utf-8")
     return [p_png, p_svg], png.getvalue(), svg.getvalue()
+
+
+def save_named(fig_data: FigureData, out_dir: str) -> tuple[list[str], bytes]:
+    """:func:`save` for a worker process: file names and the PNG bytes."""
+    paths, png, _ = save(fig_data, Path(out_dir))
+    return [p.name for p in paths], png
