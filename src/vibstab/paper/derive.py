@@ -141,7 +141,7 @@ def _low_frequency_cell(feedback: Quantity, n: int) -> DerivedCell:
 
 @cache
 def acceleration_general() -> tuple[Any, Any]:
-    """sympy's ``(Omega_c^2, g_max/(m zeta alpha))`` for ``n`` filters, ``n`` a symbol.
+    """Derive ``(Omega_c^2, g_max/(m zeta alpha))`` for ``n`` filters, ``n`` a sympy symbol.
 
     From the first-order loop ``L0 ~ -Omega^2 (1 + j n/(alpha Omega)) / D``: ``Im L0 = 0``
     gives ``Omega_c^2``; ``g_max = -1/Re L0`` there, taken to ``alpha -> inf`` with

@@ -15,8 +15,8 @@ import time
 from collections import Counter
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
-from multiprocessing import get_context
 from dataclasses import dataclass
+from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
@@ -260,5 +260,5 @@ def build(
     rep = out_dir / "report.html"
     rep.write_text(report_html(rows, entries, drawn, seconds), encoding="utf-8")
     written.extend([res, rep])
-    counts = Counter(e.verdict for e in entries)
+    counts: Counter[str] = Counter(e.verdict for e in entries)
     return BuildResult(out_dir, tuple(written), time.perf_counter() - t0, dict(counts))
