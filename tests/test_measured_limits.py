@@ -66,6 +66,12 @@ def test_measured_with_delay_in_analytic_part() -> None:
     lim = measured_limits(vs.Loop(plant, "velocity", (*chain, m)))
     assert lim.assessable and exact.max_gain is not None
     assert lim.max_gain == pytest.approx(exact.max_gain, rel=1e-3)
+    # the delay turns the phase many times between samples: no crossing is missed
+    n = len(exact.crossings)
+    assert len(lim.crossings) >= n
+    for a, b in zip(lim.crossings[:n], exact.crossings, strict=True):
+        assert a.frequency == pytest.approx(b.frequency, rel=1e-3)
+        assert a.direction == b.direction
 
 
 def test_cannot_assess_when_crossing_may_lie_below_range() -> None:
