@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from typing import Any
 
 from .. import _validate as v
@@ -38,6 +39,17 @@ def register(sub: Any) -> None:
                    help="the feedback gain of that measurement in SI units (default: fitted)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
+
+
+def finite(x: Any) -> Any:
+    """``x`` with every non-finite float replaced by None (strict JSON)."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: finite(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [finite(v) for v in x]
+    return x
 
 
 def run(args: argparse.Namespace) -> int:
@@ -84,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
                 "rms_relative_difference": comparison.rms_relative_difference,
                 "measured_max_gain_si": comparison.measured_max_gain_si,
             }
-        print(json.dumps(out, indent=2))
+        print(json.dumps(finite(out), indent=2, allow_nan=False))
         return 0
     print(to_text(a))
     if comparison is not None:

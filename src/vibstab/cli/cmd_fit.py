@@ -50,7 +50,9 @@ def run(args: argparse.Namespace) -> int:
         out = fit.to_dict()
         out["synthetic"] = resp.is_synthetic
         out["plot"] = args.plot
-        print(json.dumps(out, indent=2))
+        from .cmd_analyse import finite
+
+        print(json.dumps(finite(out), indent=2, allow_nan=False))
         return 0
     print(f"data          {resp.source}: {fit.n_points} points, {resp.frequency_hz[0]:g} to "
           f"{resp.frequency_hz[-1]:g} Hz{' (synthetic)' if resp.is_synthetic else ''}")
