@@ -324,7 +324,8 @@ def analyse(
             gm_got, pm = m.gain_margin_db, m.phase_margin_deg
         att = attenuation(loop, g_rec, band)
     strategies = _strategies(rig, gm, band)
-    ranked = [s for s in strategies if s.attenuation is not None]
+    ranked = [s for s in strategies
+              if s.attenuation is not None and s.attenuation.mean_square_db > 0.0]
     best = max(ranked, key=lambda s: s.attenuation.mean_square_db  # type: ignore[union-attr]
                ) if ranked else None
     g0_si = _fin(lim.max_gain_si)
@@ -419,7 +420,7 @@ def to_text(a: RigAnalysis) -> str:
     u = a.si_unit
     rows = [a.rig.describe(), ""]
     if not a.assessable:
-        rows.append(f"max gain              cannot assess: {a.reason}")
+        rows.append(f"max gain              {a.reason}")
     elif a.max_gain_si is None:
         rows.append("max gain              none: stable for every gain")
     else:
@@ -440,8 +441,11 @@ def to_text(a: RigAnalysis) -> str:
                     f"{at.band_hz[1]:.4g} Hz")
     rows.append("")
     rows.append("strategies (same instruments, integrators adjusted):")
+    partial = any(s.attenuation is None and s.max_gain_si is None and "cannot" in s.note
+                  for s in a.strategies)
     for s in a.strategies:
-        best = "  <- best" if a.best_strategy is s else ""
+        best = ("  <- best" + (" of those assessed" if partial else "")
+                if a.best_strategy is s else "")
         if s.attenuation is not None:
             rows.append(f"  {s.integrators} integrator(s), {s.feedback:<12} max "
                         f"{_f(s.max_gain_si, '.4g', s.si_unit):<14} at "

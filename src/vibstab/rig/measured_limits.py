@@ -470,15 +470,21 @@ def measured_limits(
     def where(w: float) -> str:
         return f"{w * fn:.4g} Hz" if fn is not None else f"Omega = {w:.4g}"
 
+    def gain(g: float) -> str:
+        text = f"{g:.4g} {loop.gain_unit}"
+        if fn is not None:
+            text += f" ({loop.gain_to_si(g):.4g} {loop.si_unit})"
+        return text
+
     if max_gain is not None:
         reason = (f"the crossing at {where(crit or 0.0)} inside the measured range sets the "
                   f"max gain; outside the range ({where(lo)} to {where(hi)}) |L0| <= "
-                  f"{bound:.3g}, so no crossing there can act below gain {cap:.4g}")
+                  f"{bound:.3g}, so no crossing there can act below gain {gain(cap)}")
     else:
         side = "below" if b_low >= b_high else "above"
         edge = lo if side == "below" else hi
-        reason = (f"cannot assess: the loop is stable for every gain below {cap:.4g} "
-                  f"{loop.gain_unit}, but {side} the measured range (beyond {where(edge)}) "
+        reason = (f"cannot assess: the loop is stable for every gain below {gain(cap)}, "
+                  f"but {side} the measured range (beyond {where(edge)}) "
                   f"|L0| may reach {bound:.3g}, so a crossing there may limit the gain; "
                   "measure over a wider range")
     return MeasuredLimits(

@@ -71,6 +71,8 @@ def analysis_figures(
     fn = loop.plant.natural_frequency_hz
     W = _omega_grid(a)
     g = a.recommended_gain if a.recommended_gain is not None else 1.0
+    if a.recommended_gain is None and isinstance(a.limits, MeasuredLimits):
+        g = 0.5 * a.limits.gain_checked_up_to  # cannot assess: half the gain checked
     unit = a.si_unit
     written: list[Path] = []
 
