@@ -520,7 +520,7 @@ def _fig5_6() -> list[AuditEntry]:
     mags = {}
     reals = {}
     npeaks = {}
-    W = np.geomspace(0.01, 100.0, 400001)
+    W = np.geomspace(0.01, 100.0, 100001)
     for fb in QUANTITIES:
         loop = F.delay_loop(fb, z, t)
         lim = stability_limits(loop)

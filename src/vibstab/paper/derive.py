@@ -124,8 +124,8 @@ def _low_frequency_cell(feedback: Quantity, n: int) -> DerivedCell:
     root, mag = best
     value = 1 / (-re.subs(x, root))
     exact_form = not value.has(sp.CRootOf)
-    coef = sp.radsimp(sp.simplify(value)) if exact_form else value
-    root_s = sp.simplify(root) if exact_form else root
+    coef = sp.radsimp(sp.nsimplify(sp.expand(value))) if exact_form else value
+    root_s = sp.radsimp(root) if exact_form else root
     if feedback == "velocity":
         gf = f"(alpha/2) tan(pi/{2 * n}) / cos^{n}(pi/{2 * n})"
         ff = f"cot(pi/{2 * n}) / alpha"
@@ -152,18 +152,18 @@ def acceleration_general() -> tuple[Any, Any]:
     w2, a, z, s, n = sp.symbols("W2 alpha zeta s n", positive=True)
     w = sp.sqrt(w2)
     top = sp.expand(-w2 * (1 + sp.I * n / (a * w)) * (1 - w2 - 2 * sp.I * z * w))
-    crit = sp.solve(sp.Eq(sp.simplify(sp.im(top)), 0), w2)[0]
+    crit = sp.solve(sp.expand(sp.im(top)), w2)[0]
     den = (1 - w2) ** 2 + 4 * z**2 * w2
-    gain = sp.simplify((-den / sp.re(top)).subs(w2, crit))
+    gain = sp.cancel((-den / sp.expand(sp.re(top))).subs(w2, crit))
     lead = sp.limit(gain.subs(z, s / a), a, sp.oo)
-    return sp.simplify(crit), sp.simplify(lead / s)
+    return sp.factor(crit), sp.cancel(lead / s)
 
 
 def _acceleration_cell(n: int) -> DerivedCell:
     import sympy as sp
 
     _, coef_n = acceleration_general()
-    coef = sp.simplify(coef_n.subs(sp.Symbol("n", positive=True), n))
+    coef = sp.nsimplify(coef_n.subs(sp.Symbol("n", positive=True), n))
     return DerivedCell(
         "acceleration", n, False, f"2 zeta alpha / {n}" if n > 1 else "2 zeta alpha",
         f"1/sqrt(1 + 2 zeta alpha/{n})" if n > 1 else "1/sqrt(1 + 2 zeta alpha)",

@@ -52,6 +52,8 @@ class Curve:
     x: FloatArray
     y: FloatArray
     style: str = "-"
+    frequency: FloatArray | None = None
+    """For Nyquist curves, the normalised frequency ``Omega`` of each point."""
 
     def __repr__(self) -> str:
         return f"Curve({self.label!r}, {self.x.size} points, style={self.style!r})"
@@ -178,7 +180,7 @@ def _nyquist_curve(loop: Loop, gain: float, label: str, style: str,
                    W: FloatArray | None = None) -> Curve:
     W = frequency_grid(loop, (gain,), lo=1e-4, hi=1e4) if W is None else W
     L = loop.open_loop(W, gain)
-    return Curve(label, np.asarray(L.real), np.asarray(L.imag), style)
+    return Curve(label, np.asarray(L.real), np.asarray(L.imag), style, W)
 
 
 def fig3a(zeta: float = ZETA, gain: float = 2.0) -> FigureData:

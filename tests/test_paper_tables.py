@@ -1,0 +1,114 @@
+"""Tables 1-3 and the derived closed forms against independent references."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import optimize
+
+import vibstab as vs
+from vibstab.paper import derive
+from vibstab.paper.tables import TableRow, table_3, tables_1_2
+
+
+@pytest.fixture(scope="module")
+def rows12():
+    return tables_1_2(alphas=(10.0, 1000.0), zetas=(0.001, 0.05))
+
+
+def test_table1_acceleration_one_filter_is_eq_6a(rows12):
+    for r in rows12:
+        if r.table == "1" and r.feedback == "acceleration" and r.highpass_filters == 1:
+            a, z = r.alpha, r.zeta
+            ref = 2 * z * a * (1 + 2 * z / a + 1 / a**2)  # Eq. 6a
+            assert r.exact_max_gain == pytest.approx(ref, rel=1e-12)
+            assert r.approx_max_gain == pytest.approx(2 * z * a)
+
+
+def test_table_rows_schema_and_stability(rows12):
+    keys = ["table", "feedback", "highpass_filters", "zeta", "alpha", "tau", "gain_unit",
+            "approx_max_gain", "exact_max_gain", "approx_critical_frequency",
+            "exact_critical_frequency"]
+    for r in rows12:
+        assert list(r.to_json()) == keys
+        assert r.agrees_on_stability
+    assert len(rows12) == 2 * 3 * 7 * 4
+
+
+def _closed_loop_stable(feedback, n, alpha, zeta, g):
+    D = np.poly1d([1.0, 2 * zeta, 1.0]) * np.poly1d([1.0, 1.0 / alpha]) ** n
+    base = {"acceleration": [1.0, 0, 0], "velocity": [2.0, 0], "displacement": [1.0]}[feedback]
+    N = np.poly1d(base) * np.poly1d([1.0, 0.0]) ** n
+    return bool(np.all(np.roots((D + g * N).coeffs).real < 0))
+
+
+def test_table1_exact_against_closed_loop_poles(rows12):
+    for r in rows12:
+        if r.table == "1" and r.exact_max_gain is not None and r.alpha == 10.0:
+            n = r.highpass_filters
+            assert _closed_loop_stable(r.feedback, n, r.alpha, r.zeta, 0.999 * r.exact_max_gain)
+            assert not _closed_loop_stable(r.feedback, n, r.alpha, r.zeta, 1.001 * r.exact_max_gain)
+
+
+@pytest.mark.parametrize("fb", ["velocity", "displacement"])
+@pytest.mark.parametrize("n", [2, 3, 4, 5, 6])
+def test_derived_matches_trig_form_and_paper(fb, n):
+    cell = derive.derived_cell(fb, n)
+    trig = derive.trig_max_gain(fb, n)
+    if trig is None:
+        assert cell.stable_for_all_gains
+        return
+    assert cell.max_gain(0.01, 1.0) == pytest.approx(trig, rel=1e-12)
+    paper = vs.table1_2(fb, n, 0.01, 100.0)
+    if paper is not None and paper.max_gain is not None:
+        assert cell.max_gain(0.01, 100.0) == pytest.approx(paper.max_gain, rel=1e-12)
+        assert cell.critical_frequency(0.01, 100.0) == pytest.approx(paper.critical_frequency,
+                                                                     rel=1e-12)
+
+
+@pytest.mark.parametrize("fb", ["acceleration", "velocity", "displacement"])
+@pytest.mark.parametrize("n", [4, 5, 6])
+def test_derived_converges_to_engine(fb, n):
+    cell = derive.derived_cell(fb, n)
+    if cell.stable_for_all_gains:
+        return
+    errs = []
+    for alpha, zeta in ((100.0, 0.01), (1e4, 1e-4)):
+        lim = vs.stability_limits(vs.make_loop(fb, zeta, highpass=n, alpha=alpha))
+        errs.append(abs(cell.max_gain(zeta, alpha) / lim.max_gain - 1))
+        assert cell.critical_frequency(zeta, alpha) == pytest.approx(lim.critical_frequency,
+                                                                     rel=0.05)
+    assert errs[1] < 1e-3 and errs[1] < errs[0]
+
+
+def test_acceleration_general_derivation():
+    import sympy as sp
+
+    _crit, coef = derive.acceleration_general()
+    n = sp.Symbol("n", positive=True)
+    assert sp.simplify(coef - 2 / n) == 0
+
+
+def _velocity_delay_by_hand(zeta, tau):
+    """Solve tan(2 pi tau W) = (1 - W^2)/(2 zeta W) near 1/(4 tau), then g = 1/|L0|."""
+    f = lambda W: (1 - W**2) * math.cos(2 * math.pi * tau * W) - 2 * zeta * W * math.sin(  # noqa: E731
+        2 * math.pi * tau * W)
+    W = optimize.brentq(f, 0.5 / (4 * tau) + 0.5, 1 / (2 * tau) - 1e-9, xtol=1e-15)
+    mag = 2 * W / math.hypot(1 - W * W, 2 * zeta * W)
+    return 1 / mag, W
+
+
+def test_table3_velocity_by_hand():
+    rows = table_3(taus=(0.01, 0.1), zetas=(0.01, 0.05))
+    assert all(isinstance(r, TableRow) and r.table == "3" for r in rows)
+    for r in rows:
+        if r.feedback == "velocity":
+            g, W = _velocity_delay_by_hand(r.zeta, r.tau)
+            assert r.exact_max_gain == pytest.approx(g, rel=1e-9)
+            assert r.exact_critical_frequency == pytest.approx(W, rel=1e-9)
+            assert r.approx_max_gain == pytest.approx(1 / (8 * r.tau))
+        if r.feedback == "displacement":
+            # g = 2 zeta W / sin(2 pi tau W) at the exact crossing (Eq. 17)
+            W = r.exact_critical_frequency
+            assert r.exact_max_gain == pytest.approx(
+                2 * r.zeta * W / math.sin(2 * math.pi * r.tau * W), rel=1e-9)
