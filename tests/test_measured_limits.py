@@ -130,3 +130,31 @@ def test_dispatch_and_refusals() -> None:
     with pytest.raises(ModelError):
         vs.stability_limits(vs.Loop(loop.plant, "velocity", (m1,)))
     assert isinstance(loop_limits(vs.Loop(loop.plant, "velocity", (m1,))), MeasuredLimits)
+
+
+def test_rig_with_measured_csv_matches_analytic_rig(tmp_path: object) -> None:
+    # a CSV generated from an analytic low-pass, in a rig file, gives the analytic
+    # rig's limit within the interpolation error (both crossings inside the range)
+    from pathlib import Path
+
+    from vibstab.rig import load_rig, write_response
+
+    assert isinstance(tmp_path, Path)
+    f = np.geomspace(0.01, 1e4, 6 * 30 + 1)
+    h = 1.0 / (1.0 + 1j * f / 40.0)
+    write_response(tmp_path / "lp.csv", f, h, ["synthetic: 40 Hz low-pass"])
+    head = ("[plant]\nmass_kg = 2.9\nstiffness_n_per_m = 4800\ndamping_ns_per_m = 36\n"
+            "[sensor]\nquantity = 'acceleration'\n[[chain]]\ntype = 'highpass'\ncorner_hz = 1\n"
+            "[[chain]]\ntype = 'integrator'\ncorner_hz = 0.1\n"
+            "[[chain]]\ntype = 'lowpass'\ncorner_hz = 60\n")
+    (tmp_path / "a.toml").write_text(head + "[[chain]]\ntype = 'lowpass'\ncorner_hz = 40\n")
+    (tmp_path / "m.toml").write_text(head + "[[chain]]\ntype = 'measured'\nfile = 'lp.csv'\n")
+    exact = vs.stability_limits(load_rig(tmp_path / "a.toml").loop())
+    lim = measured_limits(load_rig(tmp_path / "m.toml").loop())
+    assert lim.assessable and exact.max_gain_si is not None
+    assert len(lim.crossings) == len(exact.crossings) == 2
+    # linear interpolation over h = ln(10)/30 in ln f: phase and log-magnitude errors
+    # up to h^2/8 * max|d2/dx2| ~ 4e-4 for a first-order shape
+    assert lim.max_gain_si == pytest.approx(exact.max_gain_si, rel=1e-3)
+    for a, b in zip(lim.crossings, exact.crossings, strict=True):
+        assert a.gain == pytest.approx(b.gain, rel=1e-3)

@@ -304,7 +304,7 @@ def analyse(
     if isinstance(lim, MeasuredLimits):
         a, b = (w * rig.natural_frequency_hz for w in lim.frequency_range)
         if band[0] < a * (1 - 1e-9) or band[1] > b * (1 + 1e-9):
-            raise ParameterError("--band-hz", list(band),
+            raise ParameterError("band_hz (--band-hz or [analysis] band_hz)", list(band),
                                  f"inside the measured range [{a:.4g}, {b:.4g}] Hz")
         assessable, reason = lim.assessable, lim.reason
     else:

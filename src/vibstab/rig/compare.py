@@ -14,7 +14,7 @@ from .csvfile import FrequencyResponse
 from .measured_limits import _sweep, grid_crossings
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OpenLoopComparison:
     """A measured open loop ``g L0`` beside the model at the same gain.
 

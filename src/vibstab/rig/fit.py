@@ -124,7 +124,7 @@ class FitParameter:
         return f"{self.name} = {self.value:.6g} +/- {self.stderr:.2g}{u}"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FitResult:
     """A weighted least-squares fit of a model to a frequency response.
 
