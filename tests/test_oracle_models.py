@@ -165,6 +165,19 @@ def mp_max_real_part(spec: Spec, gain: float, dps: int = 40) -> float:
         return float(max(mpmath.re(r) for r in roots))
 
 
+def is_stable_by_poles(spec: Spec, gain: float) -> bool:
+    """Closed-loop stability of a rational loop from its poles.
+
+    Eigenvalues of the series state-space realisation decide when the largest real
+    part is clear of its rounding scale; otherwise the 40-digit roots of
+    ``den + g num`` do.
+    """
+    re, noise = max_real_part(spec_state_space(spec), gain)
+    if abs(re) > noise:
+        return re < 0.0
+    return mp_max_real_part(spec, gain) < 0.0
+
+
 def bisect_max_gain(
     ss: tuple[np.ndarray, ...], g_lo: float, g_hi: float, rtol: float = 1e-12
 ) -> float:

@@ -20,6 +20,7 @@ import pytest
 import vibstab as vs
 from test_oracle_models import (
     Spec,
+    is_stable_by_poles,
     max_real_part,
     mp_max_real_part,
     random_specs,
@@ -117,3 +118,60 @@ def test_conditionally_stable_chain_by_argument_principle():
         assert rhp_zero_count(CONDITIONAL, g, tail_frequency(CONDITIONAL, g)) == pytest.approx(
             z, abs=1e-6
         )
+
+
+def _random_rational(rng: np.random.Generator) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """A stable block of order 1 or 2; zeros anywhere (non-minimum phase too), either sign."""
+    if rng.integers(2):
+        den = (1.0, float(10 ** rng.uniform(-1, 1)))
+    else:
+        wn, z = 10 ** rng.uniform(-1, 1), rng.uniform(0.05, 1.0)
+        den = (1.0, float(2 * z * wn), float(wn * wn))
+    n_zeros = int(rng.integers(0, len(den)))
+    k = float(rng.choice([-1.0, 1.0]) * 10 ** rng.uniform(-1, 1))
+    num = np.poly(rng.normal(size=n_zeros) * 3.0) * k if n_zeros else np.array([k])
+    return tuple(float(x) for x in num), den
+
+
+def _random_rational_specs(seed: int, count: int) -> list[Spec]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        s = random_specs(int(rng.integers(1 << 30)), 1)[0]
+        rats = tuple(_random_rational(rng) for _ in range(int(rng.integers(1, 3))))
+        out.append(Spec(s.feedback, s.zeta, s.alphas, s.betas, 0.0, rats))
+    return out
+
+
+@pytest.mark.parametrize("spec", _random_rational_specs(3, 30), ids=lambda s: s.feedback[:3])
+def test_intervals_with_general_rational_blocks_by_poles(spec):
+    """Negative DC gains, right-half-plane zeros, resonant blocks: the winding count from
+    the crossings (with the Omega = 0 and Omega = inf end points) against the poles."""
+    lim = vs.stability_limits(spec.loop())
+    ends = [x for iv in lim.stable_gain_intervals for x in iv if x]
+    num, den = spec.polys()
+    for g in [*np.geomspace(1e-4, 1e5, 19), *(e * (1 + s * 1e-5) for e in ends for s in (-1, 1))]:
+        if abs(den[0] + g * (num[0] if num.size == den.size else 0.0)) < 1e-9:
+            continue  # the closed loop loses order: an end point at Omega = inf
+        assert is_stable_by_poles(spec, g) == lim.is_stable(g), g
+
+
+def _delay_rational_specs(seed: int, count: int) -> list[Spec]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for s in random_specs(seed, count, delay=True):
+        rats = (_random_rational(rng),)
+        out.append(Spec(s.feedback, s.zeta, s.alphas, s.betas, s.tau, rats))
+    return out
+
+
+@pytest.mark.parametrize("spec", _delay_rational_specs(11, 5), ids=lambda s: s.feedback[:3])
+def test_intervals_with_delay_and_rational_blocks_by_argument_principle(spec):
+    lim = vs.stability_limits(spec.loop())
+    ends = [x for iv in lim.stable_gain_intervals for x in iv if x]
+    top = lim.gain_checked_up_to or np.inf
+    grid = [g for g in np.geomspace(1e-3, 1e3, 7) if g < top]
+    for g in [*grid, *(e * (1 + s * 1e-5) for e in ends for s in (-1, 1))]:
+        z = rhp_zero_count(spec, g, tail_frequency(spec, g))
+        assert z == pytest.approx(round(z), abs=1e-6)
+        assert (round(z) == 0) == lim.is_stable(g), (g, z)
