@@ -228,3 +228,8 @@ def test_true_critical_frequency_with_delay_displacement(ratio):
         lim = _delay_limits("displacement", z, t)
         errors.append(_rel(lim.critical_frequency, math.sqrt(1 + z / (math.pi * t))))
     assert errors[1] < 1e-3 and errors[-1] < errors[0], errors
+
+
+def test_eq18_assumption_is_reported():
+    approx = vs.stability_limits(vs.make_loop("displacement", 1e-4, delay=1e-4)).approximation
+    assert "zeta << tau" in approx.assumptions

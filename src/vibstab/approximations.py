@@ -109,8 +109,9 @@ def table3(feedback: Quantity, zeta: float, tau: float) -> Approximation:
     if feedback == "velocity":
         return Approximation(1.0 / (8.0 * t), 1.0 / (4.0 * t), False, "Table 3 (Eqs 15, 16)",
                              _LAG + ", 16 tau^2 << 1")
+    # Eq. 18 is the first-order expansion in zeta/tau of Omega_c -> sqrt(1 + zeta/(pi tau))
     return Approximation(z / (math.pi * t), 1.0 + z / (2.0 * math.pi * t), False,
-                         "Table 3 (Eqs 18, 19)", _LAG)
+                         "Table 3 (Eqs 18, 19)", _LAG + ", zeta << tau for Omega_c (Eq. 18)")
 
 
 def paper_approximation(loop: Loop) -> Approximation | None:
