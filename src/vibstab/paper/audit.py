@@ -385,7 +385,8 @@ def _fig2() -> list[AuditEntry]:
         f"{ms[('velocity', 'uniform')]:.3f} dB, acceleration {ms[('acceleration', 'uniform')]:.3f}"
         f" dB, displacement {ms[('displacement', 'uniform')]:.2e} dB. Conditions: true for "
         "log weighting at equal numerical gains (g/m, g/c, g/k); with white noise acceleration "
-        "and velocity feedback differ by less than 0.05 dB."))
+        "and velocity feedback differ by only 0.03 dB at gain 10 (and not at all over the "
+        "infinite band)."))
     stab: list[bool] = []
     for zz in (0.001, 0.05, 0.5):
         stab.extend(stability_limits(make_loop(fb, zz)).stable_for_all_gains for fb in QUANTITIES)
