@@ -112,3 +112,20 @@ def test_table3_velocity_by_hand():
             W = r.exact_critical_frequency
             assert r.exact_max_gain == pytest.approx(
                 2 * r.zeta * W / math.sin(2 * math.pi * r.tau * W), rel=1e-9)
+
+
+def test_without_sympy_the_trig_forms_are_used(monkeypatch):
+    keys = [(fb, n) for fb in ("acceleration", "velocity", "displacement")
+            for n in range(1, derive.MAX_FILTERS + 1)]
+    symbolic = {k: derive.derived_cell(*k) for k in keys}  # before sympy is hidden
+    monkeypatch.setattr(derive, "have_sympy", lambda: False)
+    for k in keys:
+        fallback = derive.derived_cell.__wrapped__(*k)  # uncached
+        sym = symbolic[k]
+        assert fallback.stable_for_all_gains == sym.stable_for_all_gains
+        if not sym.stable_for_all_gains:
+            assert "not derived" in fallback.max_gain_coefficient
+            assert fallback.max_gain(0.01, 50.0) == pytest.approx(sym.max_gain(0.01, 50.0),
+                                                                  rel=1e-12)
+            assert fallback.critical_frequency(0.01, 50.0) == pytest.approx(
+                sym.critical_frequency(0.01, 50.0), rel=1e-12)

@@ -195,9 +195,44 @@ def derived_cell(feedback: Quantity, n: int) -> DerivedCell:
         raise ValueError(f"n must be 0..{MAX_FILTERS}")
     if n == 0:
         return DerivedCell(feedback, 0, True, "", "", "")
+    if not have_sympy():
+        return trig_cell(feedback, n)
     if feedback == "acceleration":
         return _acceleration_cell(n)
     return _low_frequency_cell(feedback, n)
+
+
+@cache
+def have_sympy() -> bool:
+    """Whether sympy (the ``paper`` extra) can be imported."""
+    try:
+        import sympy  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+SYMPY_MISSING = ("sympy is not installed (pip install 'vibstab[paper]'): closed forms "
+                 "evaluated from their trigonometric expressions, not re-derived")
+
+
+def trig_cell(feedback: Quantity, n: int) -> DerivedCell:
+    """The cell from the trigonometric closed forms of the module docstring (no sympy)."""
+    coef = trig_max_gain(feedback, n)
+    if coef is None:
+        return DerivedCell(feedback, n, True, "", "", "")
+    if feedback == "acceleration":
+        return DerivedCell(feedback, n, False, f"2 zeta alpha / {n}" if n > 1 else "2 zeta alpha",
+                           f"1/sqrt(1 + 2 zeta alpha/{n})" if n > 1 else "1/sqrt(1 + 2 zeta alpha)",
+                           f"{coef:.15g} (not derived)", coef)
+    t = math.pi / (2 * n) if feedback == "velocity" else math.pi / n
+    gf = (f"(alpha/2) tan(pi/{2 * n}) / cos^{n}(pi/{2 * n})" if feedback == "velocity"
+          else f"1 / cos^{n}(pi/{n})")
+    x = 1.0 / math.tan(t)
+    return DerivedCell(feedback, n, False, f"{gf} = {coef:.6g}" + (
+        " alpha" if feedback == "velocity" else ""),
+        f"cot(pi/{2 * n if feedback == 'velocity' else n}) / alpha = {x:.6g}/alpha",
+        f"{coef:.15g} (not derived)", coef, x)
 
 
 def all_cells() -> list[DerivedCell]:

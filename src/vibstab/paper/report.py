@@ -22,7 +22,7 @@ from typing import Any
 
 from .. import __version__
 from .audit import AuditEntry, audit
-from .derive import all_cells
+from .derive import SYMPY_MISSING, all_cells, have_sympy
 from .figures import FigureData, all_figures
 from .tables import TableRow, all_rows
 
@@ -177,7 +177,7 @@ derived below. Error = approx/exact - 1.</p>
 <h3>Closed forms for one to six filters (derived with sympy)</h3>
 <p>Velocity and displacement: leading-order loop at Omega ~ 1/alpha (D ~ 1); acceleration:
 first order in 1/alpha near resonance, then zeta -> 0 at fixed zeta alpha. See
-<code>vibstab.paper.derive</code>.</p>
+<code>vibstab.paper.derive</code>.{'' if have_sympy() else ' <b>' + SYMPY_MISSING + '.</b>'}</p>
 {_derived_html()}
 <h2>Table 3 (pure delay tau, no filters)</h2>
 {_table3_html(rows)}
@@ -235,6 +235,8 @@ def build(
         futures = [pool.submit(save_named, f, str(out_dir)) for f in figs]
     try:
         say("tables 1-3 (exact engine; closed forms to six filters derived with sympy) ...")
+        if not have_sympy():
+            say("  note: " + SYMPY_MISSING)
         rows = all_rows()
         say(f"audit of the paper's claims ({len(rows)} table rows) ...")
         entries = audit(rows)
