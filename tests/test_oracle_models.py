@@ -119,8 +119,8 @@ def spec_state_space(spec: Spec, pade: tuple[int, int] | None = None) -> tuple[n
     parts += [_ss(np.asarray(n), np.asarray(d)) for n, d in spec.rationals]
     if pade is not None and spec.tau:
         order, sections = pade
-        num, den = pade_section(2.0 * math.pi * spec.tau / sections, order)
-        parts += [_ss(num, den)] * sections
+        t = 2.0 * math.pi * spec.tau / sections
+        parts += pade_biquads(t, order) * sections
     return _series(*parts)
 
 
@@ -130,6 +130,28 @@ def pade_section(T: float, order: int) -> tuple[np.ndarray, np.ndarray]:
 
     num, den = control.pade(T, order)
     return np.asarray(num, dtype=float), np.asarray(den, dtype=float)
+
+
+def pade_biquads(T: float, order: int) -> list[tuple[np.ndarray, ...]]:
+    """The [n/n] Pade approximant of ``exp(-T p)`` as a cascade of all-pass biquads.
+
+    Its poles are those of the ``T = 1`` approximant divided by ``T``, and its zeros
+    their mirror images (``num(p) = den(-p)`` for even ``n``); each pair
+    ``(p^2 + 2 a p + r^2)/(p^2 - 2 a p + r^2)`` (``a = Re q < 0``, ``r = |q|``) is
+    realised on its own, which keeps the state matrix well conditioned for any ``T``
+    (the companion form of the whole approximant has coefficients up to ``T^-n``).
+    """
+    assert order % 2 == 0
+    _, den = pade_section(1.0, order)
+    q = np.roots(den)
+    q = q[q.imag > 0.0] / T
+    assert q.size == order // 2
+    biquads = []
+    for x in q:  # zeros -q, -conj(q); poles q, conj(q)
+        num = np.array([1.0, 2.0 * x.real, abs(x) ** 2])
+        den = np.array([1.0, -2.0 * x.real, abs(x) ** 2])
+        biquads.append(_ss(num, den))
+    return biquads
 
 
 def closed_loop_poles(ss: tuple[np.ndarray, ...], gain: float) -> np.ndarray:
@@ -274,3 +296,13 @@ def test_argument_principle_counts_a_known_pair():
         poly = np.polyadd(den, g * num)
         assert int(np.sum(np.roots(poly).real > 0)) == expected
         assert rhp_zero_count(spec, g, tail_frequency(spec, g)) == pytest.approx(expected, abs=1e-9)
+
+
+def test_pade_biquads_are_the_pade_approximant():
+    for T in (1e-3, 0.3, 2.0):
+        num, den = pade_section(T, 10)
+        a, b, c, d = _series(*pade_biquads(T, 10))
+        for w in (0.1 / T, 1.0 / T, 3.0 / T):
+            s = 1j * w
+            h = (c @ np.linalg.solve(s * np.eye(a.shape[0]) - a, b) + d)[0, 0]
+            assert h == pytest.approx(np.polyval(num, s) / np.polyval(den, s), rel=1e-11)

@@ -3,8 +3,9 @@
 Oracle: the delay ``exp(-2 pi tau p)`` is replaced by ``m`` sections of the [10/10]
 Pade approximant of ``exp(-2 pi tau p / m)`` (``control.pade``); the loop is then
 rational, and the max gain is found by bisection on the gain of the largest real
-part of the closed-loop poles (eigenvalues of a series state-space realisation,
-no polynomial products, no crossing search).
+part of the closed-loop poles (eigenvalues of a series state-space realisation in
+which the approximant is a cascade of all-pass biquads; no polynomial products, no
+crossing search).
 
 Tolerance. The [n/n] Pade approximant is all-pass, so only the phase is in error,
 by ``2 (n!)^2 / ((2n)! (2n+1)!) x^(2n+1)`` at ``x = omega T`` (leading term). With
@@ -12,7 +13,7 @@ by ``2 (n!)^2 / ((2n)! (2n+1)!) x^(2n+1)`` at ``x = omega T`` (leading term). Wi
 frequency, the phase error at the crossing is below ``m * 2.1e-25``: nothing. What is
 left is rounding of the eigenvalues near the imaginary axis (``eps ||A|| ~ 1e-14``
 against a pole speed ``d Re(lambda) / d ln g`` of order ``Omega_c``), and the
-bisection's ``1e-12``; 1e-9 relative bounds both with room (measured worst in
+bisection's ``1e-12``; 1e-10 relative bounds both with room (measured worst 1.3e-11,
 benchmarks/agreement.py).
 """
 
@@ -33,7 +34,7 @@ from test_oracle_models import (
 )
 
 PADE_ORDER = 10
-RTOL = 1e-9
+RTOL = 1e-10
 SPECS = [
     *random_specs(77, 24, delay=True),
     Spec("acceleration", 1e-2, (), (), 0.1),  # Table 3, Eqs 12-13 (neutral type, |L0| -> 1)
