@@ -163,6 +163,29 @@ def _table12(rows: list[TableRow]) -> list[AuditEntry]:
     return out
 
 
+def _eq8_10(rows: list[TableRow]) -> list[AuditEntry]:
+    out = []
+    for ref, fb, n, claim in (
+        ("Eq. 8", "velocity", 2, "Velocity feedback, two filters (Eq. 7): Omega_c ~ 1/alpha and "
+         "g_max/c_crit ~ alpha."),
+        ("Eq. 10", "displacement", 3, "Displacement feedback, three filters (Eq. 9): Omega_c = "
+         "1/(sqrt(3) alpha) and g_max/k ~ 8."),
+    ):
+        parts = []
+        for r in rows:
+            if (r.feedback == fb and r.highpass_filters == n and r.zeta == 0.01
+                    and r.relative_error is not None):
+                what = "g_max" if r.table == "1" else "Omega_c"
+                parts.append(f"{what} at alpha = {r.alpha:g}: {_pct(r.relative_error)}")
+        out.append(AuditEntry(
+            ref, claim, COND,
+            "Relative error against the engine at zeta = 0.01: " + "; ".join(parts)
+            + ". Conditions: alpha >> 1, zeta << 1."
+            + (" The critical frequency is approximate too (the text writes '=')."
+               if ref == "Eq. 10" else "")))
+    return out
+
+
 def _table3(rows: list[TableRow]) -> list[AuditEntry]:
     out = []
     notes = {
@@ -748,13 +771,14 @@ def audit(rows: list[TableRow]) -> list[AuditEntry]:
     """
     return [
         *_fig2(), *_fig3b(), *_section3_integrator(), *_eq5_6(), *_section3(),
-        *_table12(rows), *_fig4(), *_eq12_19(), *_table3(rows), *_fig5_6(), *_section5(),
-        *_section6(),
+        *_eq8_10(rows), *_table12(rows), *_fig4(), *_eq12_19(), *_table3(rows), *_fig5_6(),
+        *_section5(), *_section6(),
     ]
 
 
 REQUIRED_REFS: tuple[str, ...] = (
-    "Eq. 6a", "Eq. 6b", "Table 1", "Table 2", "Table 3", "Eq. 12", "Eq. 13", "Eq. 15",
+    "Eq. 6a", "Eq. 6b", "Eq. 8", "Eq. 10", "Table 1", "Table 2", "Table 3", "Eq. 12",
+    "Eq. 13", "Eq. 15",
     "Eq. 16", "Eq. 17", "Eq. 18", "Eq. 19", "Fig. 2a", "Fig. 2b", "Fig. 3a", "Fig. 3b",
     "Fig. 4", "Fig. 4 caption", "Fig. 5", "Fig. 6", "Fig. 8", "Fig. 9", "Section 6",
     "Conclusions",
