@@ -21,10 +21,11 @@ from test_oracle_models import BASE_NUM, Spec, random_specs
 
 N_CHAINS = 60
 SPECS = random_specs(2024, N_CHAINS)
-RTOL = 1e-9
+RTOL = 1e-11
 """Both sides solve a polynomial of degree <= 14 whose simple real roots are
-well separated on these chains; 1e-9 leaves room for the conditioning of
-python-control's unpolished ``np.roots`` (measured worst: see benchmarks/agreement.py)."""
+well separated on these chains; python-control's roots are unpolished and it evaluates
+``L(j w)`` directly, losing a few digits near resonance (measured worst 4.4e-14,
+benchmarks/agreement.py), so 1e-11 leaves a factor of 200."""
 
 
 def control_tf(spec: Spec) -> control.TransferFunction:

@@ -81,7 +81,7 @@ def _id(s: Spec) -> str:
 @pytest.mark.parametrize("spec", CASES, ids=_id)
 def test_crossings_agree_with_mpmath(spec):
     ew, eg, accuracy = max_crossing_errors(spec)
-    # measured worst 3.8e-15 (benchmarks/agreement.py); the target is 1e-10
+    # measured worst 8.9e-15 (benchmarks/agreement.py); the target is 1e-10
     assert ew <= 1e-13
     assert eg <= 1e-13
     # the engine's own estimate is an upper bound of the true error
