@@ -224,7 +224,9 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
     >>> from vibstab import make_loop
     >>> lim = stability_limits(make_loop("acceleration", 0.05, highpass=1, alpha=10.0))
     >>> round(lim.max_gain, 12), round(2 * 0.05 * 10 * (1 + 2 * 0.05 / 10 + 1 / 100), 12)
-    (1.111, 1.111)
+    (1.02, 1.02)
+    >>> lim.critical_frequency  # 1/sqrt(1 + 2 zeta alpha)
+    0.7071067811865476
     """
     from .approximations import paper_approximation
 

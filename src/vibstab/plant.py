@@ -39,7 +39,7 @@ class Plant:
     0.05
     >>> rig = Plant.physical(mass_kg=2.9, stiffness_n_per_m=4800.0, damping_ns_per_m=36.0)
     >>> round(rig.natural_frequency_hz, 3)
-    6.474
+    6.475
     """
 
     zeta: float
