@@ -18,6 +18,7 @@ import pytest
 import vibstab as vs
 from test_oracle_control import control_tf
 from test_oracle_models import Spec, max_real_part, random_specs, spec_state_space
+from test_oracle_pade import PADE_ORDER, pade_sections
 
 SPECS = random_specs(31, 40)
 RTOL = 1e-9
@@ -79,9 +80,8 @@ def test_delay_margin_puts_the_loop_on_the_edge(spec, g):
     assert m.stable and m.delay_margin is not None and m.delay_margin > 0
     for factor, sign in ((1 - 1e-6, -1), (1 + 1e-6, +1)):
         delayed = Spec(spec.feedback, spec.zeta, spec.alphas, spec.betas, m.delay_margin * factor)
-        w = max(m.crossovers)
-        sections = max(1, math.ceil(2 * math.pi * delayed.tau * 3 * w))
-        re, noise = max_real_part(spec_state_space(delayed, pade=(10, sections)), g)
+        sections = pade_sections(delayed, max(m.crossovers))
+        re, noise = max_real_part(spec_state_space(delayed, pade=(PADE_ORDER, sections)), g)
         assert sign * re > noise
     # and the engine agrees: with that delay, g is the max gain (or an interval end)
     lim = vs.stability_limits(

@@ -158,7 +158,7 @@ def closed_loop_poles(ss: tuple[np.ndarray, ...], gain: float) -> np.ndarray:
     """Eigenvalues of the negative-feedback loop ``u = -g y`` around ``ss``."""
     a, b, c, d = ss
     k = gain / (1.0 + gain * float(d[0, 0]))
-    return np.asarray(scipy.linalg.eigvals(a - k * (b @ c)))
+    return np.asarray(np.linalg.eigvals(a - k * (b @ c)))
 
 
 def max_real_part(ss: tuple[np.ndarray, ...], gain: float) -> tuple[float, float]:
@@ -171,7 +171,7 @@ def max_real_part(ss: tuple[np.ndarray, ...], gain: float) -> tuple[float, float
     k = gain / (1.0 + gain * float(d[0, 0]))
     acl = a - k * (b @ c)
     balanced = scipy.linalg.matrix_balance(acl, permute=False)[0]
-    lam = scipy.linalg.eigvals(balanced)
+    lam = np.linalg.eigvals(balanced)
     return float(np.max(lam.real)), 1e2 * np.finfo(float).eps * float(np.linalg.norm(balanced, 1))
 
 

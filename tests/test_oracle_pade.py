@@ -9,8 +9,10 @@ crossing search).
 
 Tolerance. The [n/n] Pade approximant is all-pass, so only the phase is in error,
 by ``2 (n!)^2 / ((2n)! (2n+1)!) x^(2n+1)`` at ``x = omega T`` (leading term). With
-``m`` chosen so that each section sees ``x <= 1`` up to three times the critical
-frequency, the phase error at the crossing is below ``m * 2.1e-25``: nothing. What is
+``m`` chosen so that each section sees ``x <= 2`` up to three times the critical
+frequency (``x <= 2/3`` at it), the phase error at the crossing is below
+``m * 2.1e-25 * (2/3)^21 ~ m * 4e-29``, and below ``m * 5e-19`` up to ``3 Omega_c``:
+nothing. What is
 left is rounding of the eigenvalues near the imaginary axis (``eps ||A|| ~ 1e-14``
 against a pole speed ``d Re(lambda) / d ln g`` of order ``Omega_c``), and the
 bisection's ``1e-12``; 1e-10 relative bounds both with room (measured worst 1.3e-11,
@@ -45,8 +47,8 @@ SPECS = [
 
 
 def pade_sections(spec: Spec, critical_frequency: float) -> int:
-    """Sections so that each sees ``omega T <= 1`` up to ``3 Omega_c``."""
-    return max(1, math.ceil(2.0 * math.pi * spec.tau * 3.0 * critical_frequency))
+    """Sections so that each sees ``omega T <= 2`` up to ``3 Omega_c`` (``<= 2/3`` at it)."""
+    return max(1, math.ceil(2.0 * math.pi * spec.tau * 3.0 * critical_frequency / 2.0))
 
 
 def pade_max_gain(spec: Spec, g_guess: float, w_c: float) -> float:
