@@ -1,0 +1,278 @@
+"""A fixed chain structure and its open loop, evaluated over arrays of parameters.
+
+For a structure (feedback quantity, ``n`` high-pass filters, ``m`` low-pass
+filters, delay or not) the open loop at unit normalised gain is
+
+``L0(j w) = k0 (j w)^nz / D(j w) * prod_i j a_i w / (1 + j a_i w)
+* prod_j b_j / (j w + b_j) * exp(-j 2 pi tau w)``
+
+with ``D = 1 - w^2 + j 2 zeta w``, ``nz`` = 2, 1, 0 and ``k0`` = 1, 2, 1 for
+acceleration, velocity and displacement feedback. Every factor's phase is
+non-increasing in ``w`` and the plant's is strictly decreasing, so the unwrapped
+phase
+
+``phi(w) = A pi/2 - angle D - sum atan(a_i w) - sum atan(w/b_j) - 2 pi tau w``,
+``A = nz + n``,
+
+falls strictly from ``A pi/2`` (``w -> 0``) to ``B pi/2`` with ``B = nz - 2 - m``
+(rational) or to ``-inf`` (delay). Hence every crossing of the negative real axis
+is clockwise, each odd multiple of pi in the phase range is crossed exactly once,
+and the max gain is ``1 / max_k |L0(w_k)|`` over those crossings (and over
+``lim |L0|`` when a delay meets a non-vanishing high-frequency magnitude).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._types import GAIN_UNITS, QUANTITIES, FloatArray, Quantity
+from ..errors import ParameterError
+
+_HALF_PI = 0.5 * math.pi
+_TWO_PI = 2.0 * math.pi
+BASE_ZEROS = {"acceleration": 2, "velocity": 1, "displacement": 0}
+BASE_GAIN = {"acceleration": 1.0, "velocity": 2.0, "displacement": 1.0}
+
+
+@dataclass(frozen=True)
+class ChainStructure:
+    """The fixed structure of an instrument chain swept by a stability map.
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        The fed-back quantity.
+    highpass : int
+        Number of first-order high-pass filters (each with its own ``alpha``).
+    lowpass : int
+        Number of first-order low-pass filters (each with its own ``beta``).
+    delay : bool
+        Whether the chain has a pure delay ``tau``.
+
+    Examples
+    --------
+    >>> s = ChainStructure("velocity", highpass=2)
+    >>> s.gain_unit, s.odd_levels_rational()
+    ('g/c_crit', (2,))
+    """
+
+    feedback: Quantity
+    highpass: int = 0
+    lowpass: int = 0
+    delay: bool = False
+
+    def __post_init__(self) -> None:
+        if self.feedback not in QUANTITIES:
+            raise ParameterError("feedback", self.feedback, "one of " + ", ".join(QUANTITIES))
+        for name in ("highpass", "lowpass"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 8:
+                raise ParameterError(name, value, "an integer from 0 to 8")
+
+    @property
+    def nz(self) -> int:
+        """Zeros of the plant part at the origin (2, 1, 0)."""
+        return BASE_ZEROS[self.feedback]
+
+    @property
+    def k0(self) -> float:
+        """Gain constant of the plant part (1, 2, 1)."""
+        return BASE_GAIN[self.feedback]
+
+    @property
+    def gain_unit(self) -> str:
+        """The normalised gain unit."""
+        return GAIN_UNITS[self.feedback]
+
+    @property
+    def quarters_at_zero(self) -> int:
+        """``A``: the phase tends to ``A pi/2`` as ``w -> 0+``."""
+        return self.nz + self.highpass
+
+    @property
+    def quarters_at_infinity(self) -> int:
+        """``B``: the rational part's phase tends to ``B pi/2`` as ``w -> inf``."""
+        return self.nz - 2 - self.lowpass
+
+    @property
+    def magnitude_at_infinity(self) -> float:
+        """``lim |L0|`` as ``w -> inf``: 1 for acceleration without low-pass, else 0."""
+        return 1.0 if (self.nz == 2 and self.lowpass == 0) else 0.0
+
+    def levels_rational(self) -> tuple[int, ...]:
+        """Multiples of pi (in quarter turns, descending) crossed by a rational chain."""
+        a, b = self.quarters_at_zero, self.quarters_at_infinity
+        return tuple(q for q in range(a - 1, b, -1) if q % 2 == 0)
+
+    def odd_levels_rational(self) -> tuple[int, ...]:
+        """Odd multiples of pi (quarter turns, descending): the negative-axis crossings."""
+        return tuple(q for q in self.levels_rational() if q % 4 == 2)
+
+    def first_odd_level(self) -> int:
+        """Largest odd multiple of pi (quarter turns) below ``A pi/2``."""
+        q = self.quarters_at_zero - 1
+        while q % 4 != 2:
+            q -= 1
+        return q
+
+    def describe(self) -> str:
+        """One line naming the structure."""
+        parts = [f"{self.feedback} feedback"]
+        parts.append(f"{self.highpass} high-pass (alpha_1..alpha_{self.highpass})"
+                     if self.highpass else "no high-pass")
+        parts.append(f"{self.lowpass} low-pass (beta_1..beta_{self.lowpass})"
+                     if self.lowpass else "no low-pass")
+        parts.append("delay tau" if self.delay else "no delay")
+        return ", ".join(parts)
+
+
+@dataclass(frozen=True)
+class Params:
+    """Flat parameter arrays of one chunk (all of length ``N``)."""
+
+    zeta: FloatArray
+    alphas: tuple[FloatArray, ...]
+    betas: tuple[FloatArray, ...]
+    tau: FloatArray
+
+    def take(self, idx: FloatArray | np.ndarray) -> Params:
+        """The sub-chunk at indices ``idx``."""
+        return Params(
+            self.zeta[idx],
+            tuple(a[idx] for a in self.alphas),
+            tuple(b[idx] for b in self.betas),
+            self.tau[idx],
+        )
+
+
+def phase(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
+    """Unwrapped phase ``phi(w)`` (see the module docstring)."""
+    out = s.quarters_at_zero * _HALF_PI - np.arctan2(2.0 * p.zeta * w, (1.0 - w) * (1.0 + w))
+    for a in p.alphas:
+        out -= np.arctan(a * w)
+    for b in p.betas:
+        out -= np.arctan(w / b)
+    if s.delay:
+        out -= _TWO_PI * p.tau * w
+    return np.asarray(out)
+
+
+def dphase(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
+    """``d phi / d w``: ``-2 zeta (1 + w^2)/|D|^2 - sum a/(1 + a^2 w^2) - sum b/(b^2 + w^2)
+    - 2 pi tau`` (always < 0)."""
+    re = (1.0 - w) * (1.0 + w)
+    im = 2.0 * p.zeta * w
+    out = -2.0 * p.zeta * (1.0 + w * w) / (re * re + im * im)
+    for a in p.alphas:
+        aw = a * w
+        out -= a / (1.0 + aw * aw)
+    for b in p.betas:
+        out -= b / (b * b + w * w)
+    if s.delay:
+        out -= _TWO_PI * p.tau
+    return np.asarray(out)
+
+
+def logmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
+    """``log |L0(j w)|``, each factor in a cancellation-free form."""
+    re = (1.0 - w) * (1.0 + w)
+    im = 2.0 * p.zeta * w
+    mag = s.k0 / np.hypot(re, im)
+    if s.nz:
+        mag = mag * w**s.nz
+    for a in p.alphas:
+        aw = a * w
+        mag = mag * (aw / np.hypot(1.0, aw))
+    for b in p.betas:
+        mag = mag * (b / np.hypot(b, w))
+    return np.asarray(np.log(mag))
+
+
+def dlogmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
+    """``d log|L0| / d w``: ``nz/w + (2 w Re D - 2 zeta Im D)/|D|^2 + sum 1/(w (1 + a^2 w^2))
+    - sum w/(b^2 + w^2)``."""
+    re = (1.0 - w) * (1.0 + w)
+    im = 2.0 * p.zeta * w
+    out = (2.0 * w * re - 2.0 * p.zeta * im) / (re * re + im * im) + s.nz / w
+    for a in p.alphas:
+        aw = a * w
+        out += 1.0 / (w * (1.0 + aw * aw))
+    for b in p.betas:
+        out -= w / (b * b + w * w)
+    return np.asarray(out)
+
+
+def monotone_from(s: ChainStructure, p: Params) -> tuple[FloatArray, FloatArray]:
+    """Frequencies beyond which crossings cannot raise ``max |L0|`` any further.
+
+    Returns ``(w_mono, certified)``: beyond ``w_mono`` the magnitude is strictly
+    monotone, either decreasing (so the first crossing past ``w_mono`` bounds all
+    later ones) or increasing towards ``lim |L0| = 1`` (acceleration feedback without
+    low-pass; later crossings then have ``|L0| < 1``). ``certified`` is 0 where no
+    such frequency was proved (those configurations go to the scalar engine).
+
+    Notes
+    -----
+    With ``u = w^2``, ``c = 2 - 4 zeta^2`` and ``Q = u^2 - c u + 1 = |D|^2``,
+
+    ``u d/du log|L0|^2 = (nz - 2) + (2 - c u)/Q + sum 1/(1 + a^2 u) - sum u/(u + b^2)``.
+
+    For ``u >= U >= 1`` each term is bounded by its value at ``U``
+    (``(2 - c u)/Q <= max((2 - c U)/Q(U), 0)``, the others are monotone), so a
+    negative bound at ``U`` proves a decreasing magnitude on ``[U, inf)``. For
+    acceleration without low-pass the bound is sharpened with
+    ``Q <= u^2`` (``c u >= 1``) and ``1/(1 + a^2 u) < 1/(a^2 u)``: with
+    ``sigma = sum a^-2 < c`` the magnitude decreases for ``u >= 2/(c - sigma)``; with
+    ``sigma > c`` it increases once ``sum a^-2/(1 + a^-2/U) > c/(1 - c/U)``.
+    """
+    n = p.zeta.size
+    c = 2.0 - 4.0 * p.zeta * p.zeta
+    certified = np.zeros(n, dtype=bool)
+    u_stop = np.full(n, np.inf)
+    if s.nz == 2 and s.lowpass == 0:
+        sigma = np.zeros(n)
+        for a in p.alphas:
+            sigma += 1.0 / (a * a)
+        dec = c > sigma
+        with np.errstate(divide="ignore"):
+            u_dec = 2.0 / (c - sigma)
+        u_stop = np.where(dec, u_dec * (1.0 + 1e-12), u_stop)
+        certified |= dec
+        inc = ~dec & (c <= 0.0)
+        u_stop = np.where(inc, 0.0, u_stop)
+        certified |= inc
+        todo = ~certified & (c < sigma)
+        u = np.maximum(2.0 * np.abs(c), 1.0)
+        for _ in range(200):
+            if not np.any(todo):
+                break
+            lhs = np.zeros(n)
+            for a in p.alphas:
+                ia = 1.0 / (a * a)
+                lhs += ia / (1.0 + ia / u)
+            ok = todo & (lhs > c / (1.0 - c / u))
+            u_stop = np.where(ok, u, u_stop)
+            certified |= ok
+            todo &= ~ok
+            u = u * 2.0
+        return np.sqrt(u_stop), certified.astype(float)
+    u = np.ones(n)
+    todo = np.ones(n, dtype=bool)
+    for _ in range(200):
+        q = u * u - c * u + 1.0
+        bound = (s.nz - 2.0) + np.maximum((2.0 - c * u) / q, 0.0)
+        for a in p.alphas:
+            bound += 1.0 / (1.0 + a * a * u)
+        for b in p.betas:
+            bound -= u / (u + b * b)
+        ok = todo & (bound < 0.0)
+        u_stop = np.where(ok, u, u_stop)
+        certified |= ok
+        todo &= ~ok
+        if not np.any(todo):
+            break
+        u = np.where(todo, u * 2.0, u)
+    return np.sqrt(u_stop), certified.astype(float)

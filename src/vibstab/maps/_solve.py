@@ -1,0 +1,165 @@
+"""Vectorised root finding for ``phi(w) = level`` (``phi`` strictly decreasing).
+
+Two ways in:
+
+* :func:`rational_roots`: for a rational chain, the crossings of the real axis are
+  the positive roots in ``u = w^2`` of ``Re E(j w)`` (``A`` odd) or
+  ``Im E(j w)/w`` (``A`` even), ``E`` the denominator of ``L0`` over its
+  numerator's ``(j w)^A``. All coefficients of ``E`` are positive sums, so the
+  polynomial's coefficients carry full relative accuracy; degree 1 and 2 are
+  solved in closed form. The phase's monotonicity fixes which root is which level.
+* :func:`bracketed_newton`: safeguarded Newton on the phase, bisection (geometric
+  while the bracket spans more than a factor 4) whenever a step leaves the bracket.
+
+Both finish with Newton steps on the phase itself, and a root is *certified* when
+the phase offset there is below ``1e-12`` rad or 16 ulps of ``w`` times the phase
+rate (a lightly damped resonance): the phase being strictly monotone, such a point
+is within that distance of the unique crossing of that level.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._types import FloatArray
+from ._chain import ChainStructure, Params, dphase, phase
+
+_HALF_PI = 0.5 * math.pi
+_EPS = float(np.finfo(float).eps)
+CERTIFY_RAD = 1e-12
+"""A root is accepted when ``|phi(w) - level|`` is below this many radians."""
+
+
+def _tolerance(w: FloatArray, rate: FloatArray) -> FloatArray:
+    """Accepted phase offset: ``1e-12`` rad, or 16 ulps of ``w`` times the phase rate."""
+    return np.asarray(np.maximum(CERTIFY_RAD, 16.0 * _EPS * w * np.abs(rate)))
+
+
+def _polymul(a: list[FloatArray], b: list[FloatArray]) -> list[FloatArray]:
+    out: list[FloatArray] = [np.zeros_like(a[0]) for _ in range(len(a) + len(b) - 1)]
+    for i, x in enumerate(a):
+        for j, y in enumerate(b):
+            out[i + j] = out[i + j] + x * y
+    return out
+
+
+def u_polynomial(s: ChainStructure, p: Params) -> list[FloatArray]:
+    """Coefficients (lowest power first) of the crossing polynomial in ``u = w^2``.
+
+    Notes
+    -----
+    ``L0 = k0 prod(a_i) prod(b_j) (j w)^A / E(j w)`` with
+    ``E(x) = (x^2 + 2 zeta x + 1) prod(1 + a_i x) prod(b_j + x)``. ``L0`` is real iff
+    ``Im[j^A conj E] = 0``: ``Re E = sum_k (-1)^k e_{2k} u^k = 0`` for odd ``A`` and
+    ``Im E / w = sum_k (-1)^k e_{2k+1} u^k = 0`` for even ``A``.
+    """
+    one = np.ones_like(p.zeta)
+    e: list[FloatArray] = [one, 2.0 * p.zeta, one]
+    for a in p.alphas:
+        e = _polymul(e, [one, a])
+    for b in p.betas:
+        e = _polymul(e, [b, one])
+    start = 0 if s.quarters_at_zero % 2 == 1 else 1
+    return [(-1.0) ** k * e[i] for k, i in enumerate(range(start, len(e), 2))]
+
+
+def rational_roots(s: ChainStructure, p: Params) -> list[FloatArray] | None:
+    """Initial crossing frequencies of a rational chain, one array per level.
+
+    Returns the estimates in the order of :meth:`ChainStructure.levels_rational`
+    (NaN where the closed form fails), or None when the degree is above 2.
+    """
+    c = u_polynomial(s, p)
+    deg = len(c) - 1
+    if deg == 0:
+        return []
+    if deg == 1:
+        u = -c[0] / c[1]
+        return [np.sqrt(u)]
+    if deg == 2:
+        c0, c1, c2 = c
+        disc = c1 * c1 - 4.0 * c0 * c2
+        with np.errstate(invalid="ignore"):
+            sq = np.sqrt(disc)
+        q = -0.5 * (c1 + np.copysign(sq, c1))
+        u1 = q / c2
+        u2 = c0 / q
+        lo = np.minimum(u1, u2)
+        hi = np.maximum(u1, u2)
+        with np.errstate(invalid="ignore"):
+            return [np.sqrt(lo), np.sqrt(hi)]
+    return None
+
+
+def polish(
+    s: ChainStructure, p: Params, w: FloatArray, quarters: int, steps: int = 4
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Newton steps on ``phi(w) = quarters pi/2`` from a close estimate ``w``.
+
+    Returns ``(w, offset, rate, certified)`` at the last point evaluated.
+    """
+    level = quarters * _HALF_PI
+    w = np.asarray(w, dtype=float)
+    g = phase(s, p, w) - level
+    d = dphase(s, p, w)
+    for _ in range(steps):
+        step = g / d
+        w_new = w - step
+        ok = np.isfinite(w_new) & (w_new > 0.0)
+        w = np.where(ok, w_new, w)
+        g = phase(s, p, w) - level
+        d = dphase(s, p, w)
+        if np.all(np.abs(step) <= 4.0 * _EPS * w):
+            break
+    certified = np.isfinite(w) & (w > 0.0) & (np.abs(g) <= _tolerance(w, d))
+    return w, g, d, certified.astype(float)
+
+
+def bracketed_newton(
+    s: ChainStructure,
+    p: Params,
+    level: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    x0: FloatArray,
+    maxiter: int = 200,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Solve ``phi(w) = level`` on ``[lo, hi]`` (``phi(lo) >= level >= phi(hi)``).
+
+    Returns ``(w, offset, rate, certified)``; ``offset`` and ``rate`` are
+    ``phi(w) - level`` and ``phi'(w)`` at the returned ``w``.
+    """
+    n = level.size
+    x = np.clip(np.asarray(x0, dtype=float).copy(), lo, hi)
+    lo = lo.copy()
+    hi = hi.copy()
+    g_out = np.full(n, np.nan)
+    d_out = np.full(n, np.nan)
+    done = np.zeros(n, dtype=bool)
+    idx = np.arange(n)
+    for _ in range(maxiter):
+        if idx.size == 0:
+            break
+        sub = p.take(idx)
+        xi = x[idx]
+        g = phase(s, sub, xi) - level[idx]
+        d = dphase(s, sub, xi)
+        g_out[idx] = g
+        d_out[idx] = d
+        a = np.where(g > 0.0, xi, lo[idx])
+        b = np.where(g < 0.0, xi, hi[idx])
+        lo[idx] = a
+        hi[idx] = b
+        step = g / d
+        xn = xi - step
+        inside = (xn > a) & (xn < b)
+        mid = np.where((a > 0.0) & (b > 4.0 * a), np.sqrt(a * b), 0.5 * (a + b))
+        xn = np.where(inside, xn, mid)
+        conv = (g == 0.0) | (inside & (np.abs(step) <= 4.0 * _EPS * xi)) | (b - a <= 2 * _EPS * b)
+        x[idx] = np.where(conv, xi, xn)
+        done[idx[conv]] = True
+        idx = idx[~conv]
+    certified = done & np.isfinite(x) & (x > 0.0) & (np.abs(g_out) <= _tolerance(x, d_out))
+    return x, g_out, d_out, certified.astype(float)

@@ -1,0 +1,306 @@
+"""The vectorised exact engine: stability limits of a fixed chain over parameter arrays.
+
+It gives the answers of :func:`vibstab.stability_limits` (to about 1e-13
+relative) for millions of configurations of one :class:`ChainStructure`, chunk by
+chunk, so that memory is bounded by the chunk size. Configurations that the fast
+path cannot certify are handed to the scalar engine and counted.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._types import FloatArray
+from ..errors import ParameterError
+from ._chain import ChainStructure, Params, dlogmag, logmag, monotone_from, phase
+from ._solve import bracketed_newton, polish, rational_roots
+
+_HALF_PI = 0.5 * math.pi
+_TWO_PI = 2.0 * math.pi
+DEFAULT_CHUNK = 65536
+MAX_DELAY_CROSSINGS = 4000
+"""Crossings followed per configuration with a delay before giving it to the scalar engine."""
+
+
+@dataclass(frozen=True)
+class MapResult:
+    """Stability limits of one chain structure over broadcast parameter arrays.
+
+    Attributes
+    ----------
+    structure : ChainStructure
+        The chain.
+    max_gain : ndarray
+        Max normalised gain (``structure.gain_unit``); ``inf`` where the loop is
+        stable for all gains.
+    critical_frequency : ndarray
+        ``Omega`` where the loop goes unstable at ``max_gain``; NaN where stable for
+        all gains, ``inf`` where the limit is set by ``lim |L0| = 1`` at high
+        frequency (acceleration feedback with a delay and no low-pass).
+    stable_for_all_gains : ndarray of bool
+        Whether every gain > 0 is stable.
+    fallback : ndarray of bool
+        Where the scalar engine gave the answer (the fast path could not certify it).
+    """
+
+    structure: ChainStructure
+    max_gain: FloatArray
+    critical_frequency: FloatArray
+    stable_for_all_gains: np.ndarray
+    fallback: np.ndarray = field(repr=False)
+
+    @property
+    def n_fallback(self) -> int:
+        """Number of configurations computed by the scalar engine."""
+        return int(np.count_nonzero(self.fallback))
+
+    def __repr__(self) -> str:
+        return (f"MapResult({self.structure.describe()}; shape={self.max_gain.shape}, "
+                f"fallback={self.n_fallback})")
+
+
+def _check(name: str, x: FloatArray, *, allow_zero: bool = False) -> None:
+    bad = ~np.isfinite(x) | ((x < 0.0) if allow_zero else (x <= 0.0))
+    if np.any(bad):
+        allowed = "finite numbers >= 0" if allow_zero else "finite numbers > 0"
+        raise ParameterError(name, x[bad].ravel()[0], allowed)
+
+
+def stability_map(
+    structure: ChainStructure,
+    zeta: ArrayLike,
+    alphas: Sequence[ArrayLike] = (),
+    betas: Sequence[ArrayLike] = (),
+    tau: ArrayLike | None = None,
+    *,
+    chunk: int = DEFAULT_CHUNK,
+    progress: Callable[[int], None] | None = None,
+) -> MapResult:
+    """Exact stability limits of ``structure`` over broadcast parameter arrays.
+
+    Parameters
+    ----------
+    structure : ChainStructure
+        Feedback quantity, numbers of high- and low-pass filters, delay or not.
+    zeta : array_like
+        Damping ratios, > 0.
+    alphas : sequence of array_like
+        One array per high-pass filter: ``alpha = omega_n / omega_c`` (> 0).
+    betas : sequence of array_like
+        One array per low-pass filter: ``beta = omega_lp / omega_n`` (> 0).
+    tau : array_like, optional
+        Normalised delays ``T / T_n`` (> 0); required iff ``structure.delay``.
+    chunk : int
+        Configurations computed at once; bounds the working memory.
+    progress : callable, optional
+        Called with the number of configurations finished after each chunk.
+
+    Returns
+    -------
+    MapResult
+        Arrays of the broadcast shape.
+
+    Notes
+    -----
+    The phase ``phi`` of ``L0`` is strictly decreasing (every factor lags more with
+    frequency), so each odd multiple ``(2k+1) pi`` in its range is crossed once,
+    clockwise, and the winding number about ``-1/g`` first becomes nonzero at
+    ``g_max = 1 / max_k |L0(j w_k)|`` (and never returns to zero).
+
+    * Rational chains: the crossings are the roots in ``u = w^2`` of a polynomial
+      whose degree equals the number of levels; degrees 1 and 2 in closed form, then
+      Newton on the phase. Higher degrees: safeguarded Newton on the phase.
+    * Delay: the ``k``-th level is bracketed by
+      ``(B pi/2 - L_k)/(2 pi tau) <= w_k <= (A pi/2 - L_k)/(2 pi tau)`` (and
+      ``w_k > w_{k-1}``); crossings are followed until one lies beyond the
+      frequency from which ``|L0|`` is proved monotone
+      (:func:`~vibstab.maps._chain.monotone_from`).
+
+    Every root is certified by its phase offset (< 1e-12 rad); anything else is
+    computed by :func:`vibstab.stability_limits`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vibstab import eq6a
+    >>> r = stability_map(ChainStructure("acceleration", highpass=1), 0.05, [np.array([10.0])])
+    >>> bool(abs(r.max_gain[0] / eq6a(0.05, 10.0)[0] - 1) < 1e-13)
+    True
+    """
+    if len(alphas) != structure.highpass:
+        raise ParameterError("alphas", len(alphas), f"{structure.highpass} array(s)")
+    if len(betas) != structure.lowpass:
+        raise ParameterError("betas", len(betas), f"{structure.lowpass} array(s)")
+    if structure.delay != (tau is not None):
+        raise ParameterError("tau", tau, "given iff the structure has a delay")
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise ParameterError("chunk", chunk, "an integer >= 1")
+    arrays = [np.asarray(zeta, dtype=float)]
+    arrays += [np.asarray(a, dtype=float) for a in alphas]
+    arrays += [np.asarray(b, dtype=float) for b in betas]
+    arrays.append(np.asarray(0.0 if tau is None else tau, dtype=float))
+    arrays = list(np.broadcast_arrays(*arrays))
+    names = ["zeta"] + [f"alpha_{i + 1}" for i in range(len(alphas))]
+    names += [f"beta_{j + 1}" for j in range(len(betas))] + ["tau"]
+    for name, x in zip(names, arrays, strict=True):
+        if name != "tau" or structure.delay:
+            _check(name, x)
+    shape = arrays[0].shape
+    flat = [x.ravel() for x in arrays]
+    size = flat[0].size
+    gmax = np.empty(size)
+    crit = np.empty(size)
+    stable = np.empty(size, dtype=bool)
+    fb = np.zeros(size, dtype=bool)
+    na = structure.highpass
+    nb = structure.lowpass
+    for start in range(0, size, chunk):
+        sl = slice(start, min(start + chunk, size))
+        p = Params(
+            np.ascontiguousarray(flat[0][sl]),
+            tuple(np.ascontiguousarray(x[sl]) for x in flat[1 : 1 + na]),
+            tuple(np.ascontiguousarray(x[sl]) for x in flat[1 + na : 1 + na + nb]),
+            np.ascontiguousarray(flat[-1][sl]),
+        )
+        g, w, st, bad = _chunk(structure, p)
+        if np.any(bad):
+            _scalar_fill(structure, p.take(np.flatnonzero(bad)), g, w, st, bad)
+        gmax[sl], crit[sl], stable[sl], fb[sl] = g, w, st, bad
+        if progress is not None:
+            progress(sl.stop - sl.start)
+    return MapResult(structure, gmax.reshape(shape), crit.reshape(shape),
+                     stable.reshape(shape), fb.reshape(shape))
+
+
+def _chunk(s: ChainStructure, p: Params) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
+    """Max gain, critical frequency, stable-for-all, needs-fallback of one chunk."""
+    if s.delay:
+        return _delay_chunk(s, p)
+    return _rational_chunk(s, p)
+
+
+def _corrected_logmag(
+    s: ChainStructure, p: Params, w: FloatArray, g: FloatArray, d: FloatArray
+) -> FloatArray:
+    """``log|L0|`` carried from ``w`` to the exact crossing ``w - g/d`` (first order)."""
+    return np.asarray(logmag(s, p, w) - dlogmag(s, p, w) * (g / d))
+
+
+def _rational_chunk(
+    s: ChainStructure, p: Params
+) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
+    n = p.zeta.size
+    levels = s.levels_rational()
+    odd = s.odd_levels_rational()
+    if not odd:
+        return np.full(n, np.inf), np.full(n, np.nan), np.ones(n, bool), np.zeros(n, bool)
+    best = np.full(n, -np.inf)
+    crit = np.full(n, np.nan)
+    bad = np.zeros(n, dtype=bool)
+    est = rational_roots(s, p)
+    prev = np.zeros(n)
+    for i, q in enumerate(levels):
+        if q not in odd:
+            continue
+        if est is not None:
+            w, g, d, cert = polish(s, p, est[i], q)
+        else:
+            w, g, d, cert = _generic_level(s, p, q, prev)
+            prev = np.where(cert > 0, w, prev)
+        logm = _corrected_logmag(s, p, w, g, d)
+        ok = cert > 0
+        bad |= ~ok
+        better = ok & (logm > best)
+        best = np.where(better, logm, best)
+        crit = np.where(better, w, crit)
+    return np.exp(-best), crit, np.zeros(n, dtype=bool), bad
+
+
+def _generic_level(
+    s: ChainStructure, p: Params, quarters: int, prev: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """One crossing of a rational chain without closed form: bracket, then Newton."""
+    level = quarters * _HALF_PI
+    scales = [np.ones_like(p.zeta)] + [1.0 / a for a in p.alphas] + list(p.betas)
+    lo = np.minimum.reduce(scales) * 1e-3
+    hi = np.maximum.reduce(scales) * 1e3
+    lo = np.maximum(lo, prev)
+    for _ in range(60):
+        low = phase(s, p, lo) <= level
+        high = phase(s, p, hi) >= level
+        if not (np.any(low) or np.any(high)):
+            break
+        lo = np.where(low, lo / 16.0, lo)
+        hi = np.where(high, hi * 16.0, hi)
+    lv = np.full(p.zeta.size, level)
+    return bracketed_newton(s, p, lv, lo, hi, np.sqrt(lo * hi))
+
+
+def _delay_chunk(
+    s: ChainStructure, p: Params
+) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
+    n = p.zeta.size
+    m_inf = s.magnitude_at_infinity
+    best = np.full(n, math.log(m_inf) if m_inf > 0.0 else -np.inf)
+    crit = np.full(n, np.inf if m_inf > 0.0 else np.nan)
+    w_mono, mono_ok = monotone_from(s, p)
+    bad = ~(mono_ok > 0)
+    prev = np.zeros(n)
+    idx = np.flatnonzero(~bad)
+    q = s.first_odd_level()
+    a_rad = s.quarters_at_zero * _HALF_PI
+    b_rad = s.quarters_at_infinity * _HALF_PI
+    for _ in range(MAX_DELAY_CROSSINGS):
+        if idx.size == 0:
+            break
+        sub = p.take(idx)
+        level = q * _HALF_PI
+        rate = _TWO_PI * sub.tau
+        lo = np.maximum(prev[idx], (b_rad - level) / rate)
+        hi = np.maximum((a_rad - level) / rate, lo)
+        lv = np.full(idx.size, level)
+        w, g, d, cert = bracketed_newton(s, sub, lv, lo, hi, np.where(lo > 0.0, lo, 0.5 * hi))
+        logm = _corrected_logmag(s, sub, w, g, d)
+        ok = cert > 0
+        better = ok & (logm > best[idx])
+        best[idx] = np.where(better, logm, best[idx])
+        crit[idx] = np.where(better, w, crit[idx])
+        bad[idx[~ok]] = True
+        prev[idx] = w
+        keep = ok & (w < w_mono[idx])
+        idx = idx[keep]
+        q -= 4
+    bad[idx] = True
+    return np.exp(-best), crit, np.zeros(n, dtype=bool), bad
+
+
+def _scalar_fill(
+    s: ChainStructure,
+    p: Params,
+    g: FloatArray,
+    w: FloatArray,
+    st: np.ndarray,
+    bad: np.ndarray,
+) -> None:
+    """Compute the flagged configurations with :func:`vibstab.stability_limits`."""
+    from ..limits import stability_limits
+    from ..loop import make_loop
+
+    where = np.flatnonzero(bad)
+    for k, i in enumerate(where):
+        loop = make_loop(
+            s.feedback,
+            float(p.zeta[k]),
+            alphas=[float(a[k]) for a in p.alphas],
+            lowpass=[float(b[k]) for b in p.betas],
+            delay=float(p.tau[k]) if s.delay else 0.0,
+        )
+        lim = stability_limits(loop)
+        g[i] = math.inf if lim.max_gain is None else lim.max_gain
+        w[i] = math.nan if lim.critical_frequency is None else lim.critical_frequency
+        st[i] = lim.stable_for_all_gains
