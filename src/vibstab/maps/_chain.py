@@ -177,18 +177,20 @@ def dphase(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
 
 
 def logmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
-    """``log |L0(j w)|``, each factor in a cancellation-free form."""
+    """``log |L0(j w)|`` from the product of squared factor magnitudes (no cancellation)."""
     re = (1.0 - w) * (1.0 + w)
     im = 2.0 * p.zeta * w
-    mag = s.k0 / np.hypot(re, im)
+    w2 = w * w
+    sq = (s.k0 * s.k0) / (re * re + im * im)
     if s.nz:
-        mag = mag * w**s.nz
+        sq = sq * w2**s.nz
     for a in p.alphas:
-        aw = a * w
-        mag = mag * (aw / np.hypot(1.0, aw))
+        aw2 = a * a * w2
+        sq = sq * (aw2 / (1.0 + aw2))
     for b in p.betas:
-        mag = mag * (b / np.hypot(b, w))
-    return np.asarray(np.log(mag))
+        b2 = b * b
+        sq = sq * (b2 / (b2 + w2))
+    return np.asarray(0.5 * np.log(sq))
 
 
 def dlogmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:

@@ -37,14 +37,6 @@ def _tolerance(w: FloatArray, rate: FloatArray) -> FloatArray:
     return np.asarray(np.maximum(CERTIFY_RAD, 16.0 * _EPS * w * np.abs(rate)))
 
 
-def _polymul(a: list[FloatArray], b: list[FloatArray]) -> list[FloatArray]:
-    out: list[FloatArray] = [np.zeros_like(a[0]) for _ in range(len(a) + len(b) - 1)]
-    for i, x in enumerate(a):
-        for j, y in enumerate(b):
-            out[i + j] = out[i + j] + x * y
-    return out
-
-
 def u_polynomial(s: ChainStructure, p: Params) -> list[FloatArray]:
     """Coefficients (lowest power first) of the crossing polynomial in ``u = w^2``.
 
@@ -53,16 +45,17 @@ def u_polynomial(s: ChainStructure, p: Params) -> list[FloatArray]:
     ``L0 = k0 prod(a_i) prod(b_j) (j w)^A / E(j w)`` with
     ``E(x) = (x^2 + 2 zeta x + 1) prod(1 + a_i x) prod(b_j + x)``. ``L0`` is real iff
     ``Im[j^A conj E] = 0``: ``Re E = sum_k (-1)^k e_{2k} u^k = 0`` for odd ``A`` and
-    ``Im E / w = sum_k (-1)^k e_{2k+1} u^k = 0`` for even ``A``.
+    ``Im E / w = sum_k (-1)^k e_{2k+1} u^k = 0`` for even ``A``. Every ``e_k`` is a
+    sum of positive products, computed without cancellation.
     """
     one = np.ones_like(p.zeta)
     e: list[FloatArray] = [one, 2.0 * p.zeta, one]
-    for a in p.alphas:
-        e = _polymul(e, [one, a])
-    for b in p.betas:
-        e = _polymul(e, [b, one])
+    for a in p.alphas:  # times (1 + a x)
+        e = [e[0]] + [e[k] + a * e[k - 1] for k in range(1, len(e))] + [a * e[-1]]
+    for b in p.betas:  # times (b + x)
+        e = [b * e[0]] + [b * e[k] + e[k - 1] for k in range(1, len(e))] + [e[-1]]
     start = 0 if s.quarters_at_zero % 2 == 1 else 1
-    return [(-1.0) ** k * e[i] for k, i in enumerate(range(start, len(e), 2))]
+    return [e[i] if k % 2 == 0 else -e[i] for k, i in enumerate(range(start, len(e), 2))]
 
 
 def rational_roots(s: ChainStructure, p: Params) -> list[FloatArray] | None:
@@ -96,25 +89,33 @@ def rational_roots(s: ChainStructure, p: Params) -> list[FloatArray] | None:
 def polish(
     s: ChainStructure, p: Params, w: FloatArray, quarters: int, steps: int = 4
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Newton steps on ``phi(w) = quarters pi/2`` from a close estimate ``w``.
+    """Certify a close estimate ``w`` of the root of ``phi(w) = quarters pi/2``.
 
-    Returns ``(w, offset, rate, certified)`` at the last point evaluated.
+    The offset and rate are evaluated at ``w``; where the offset is not yet within
+    tolerance, up to ``steps`` Newton steps are taken on that subset only.
+    Returns ``(w, offset, rate, certified)`` at the last point evaluated (the
+    caller carries the magnitude to the exact root to first order).
     """
     level = quarters * _HALF_PI
-    w = np.asarray(w, dtype=float)
+    w = np.array(w, dtype=float)
     g = phase(s, p, w) - level
     d = dphase(s, p, w)
+    ok = np.isfinite(g) & (w > 0.0) & (np.abs(g) <= _tolerance(w, d))
+    idx = np.flatnonzero(~ok)
     for _ in range(steps):
-        step = g / d
-        w_new = w - step
-        ok = np.isfinite(w_new) & (w_new > 0.0)
-        w = np.where(ok, w_new, w)
-        g = phase(s, p, w) - level
-        d = dphase(s, p, w)
-        if np.all(np.abs(step) <= 4.0 * _EPS * w):
+        if idx.size == 0:
             break
-    certified = np.isfinite(w) & (w > 0.0) & (np.abs(g) <= _tolerance(w, d))
-    return w, g, d, certified.astype(float)
+        sub = p.take(idx)
+        wi = w[idx] - g[idx] / d[idx]
+        good = np.isfinite(wi) & (wi > 0.0)
+        wi = np.where(good, wi, w[idx])
+        gi = phase(s, sub, wi) - level
+        di = dphase(s, sub, wi)
+        w[idx], g[idx], d[idx] = wi, gi, di
+        fine = good & (np.abs(gi) <= _tolerance(wi, di))
+        ok[idx] = fine
+        idx = idx[~fine]
+    return w, g, d, ok.astype(float)
 
 
 def bracketed_newton(
@@ -138,6 +139,7 @@ def bracketed_newton(
     g_out = np.full(n, np.nan)
     d_out = np.full(n, np.nan)
     done = np.zeros(n, dtype=bool)
+    last = np.full(n, np.inf)
     idx = np.arange(n)
     for _ in range(maxiter):
         if idx.size == 0:
@@ -155,8 +157,12 @@ def bracketed_newton(
         step = g / d
         xn = xi - step
         inside = (xn > a) & (xn < b)
+        # Newton unless it leaves the bracket or the offset fell by less than half
+        ag = np.abs(g)
+        slow = ag > 0.5 * last[idx]
+        last[idx] = ag
         mid = np.where((a > 0.0) & (b > 4.0 * a), np.sqrt(a * b), 0.5 * (a + b))
-        xn = np.where(inside, xn, mid)
+        xn = np.where(inside & ~slow, xn, mid)
         conv = (g == 0.0) | (inside & (np.abs(step) <= 4.0 * _EPS * xi)) | (b - a <= 2 * _EPS * b)
         x[idx] = np.where(conv, xi, xn)
         done[idx[conv]] = True
