@@ -175,3 +175,32 @@ def test_intervals_with_delay_and_rational_blocks_by_argument_principle(spec):
         z = rhp_zero_count(spec, g, tail_frequency(spec, g))
         assert z == pytest.approx(round(z), abs=1e-6)
         assert (round(z) == 0) == lim.is_stable(g), (g, z)
+
+
+NOTCHES = [
+    Spec(fb, 0.05, (10.0,), (20.0,), tau, (((1.0, 0.0, w0 * w0), (1.0, 0.3 * w0, w0 * w0)),))
+    for fb in ("acceleration", "velocity", "displacement")
+    for w0 in (0.5, 1.5)
+    for tau in (0.0, 0.01)
+]
+"""A notch ``(p^2 + w0^2)/(p^2 + 0.3 w0 p + w0^2)``: ``L0`` has zeros on the imaginary
+axis, where the locus passes through the origin and the phase jumps by pi. That jump is
+not a crossing (regression: it used to be taken for one, which overflowed in the
+crossing magnitude or, with a delay, sent the tail search on for minutes)."""
+
+
+@pytest.mark.parametrize("spec", NOTCHES, ids=lambda s: f"{s.feedback[:3]}-tau{s.tau:g}")
+def test_notch_on_the_imaginary_axis(spec):
+    methods = ("polynomial-roots", "bracketing") if spec.tau == 0.0 else ("bracketing",)
+    for method in methods:
+        lim = vs.stability_limits(spec.loop(), method=method)
+        w0 = abs(spec.rationals[0][0][2]) ** 0.5
+        assert all(abs(c.frequency / w0 - 1.0) > 1e-6 for c in lim.crossings)
+        ends = [x for iv in lim.stable_gain_intervals for x in iv if x]
+        near = [e * (1 + s * 1e-5) for e in ends for s in (-1, 1)]
+        for g in [*np.geomspace(1e-3, 1e4, 8), *near]:
+            if spec.tau == 0.0:
+                stable = is_stable_by_poles(spec, g)
+            else:
+                stable = round(rhp_zero_count(spec, g, tail_frequency(spec, g))) == 0
+            assert stable == lim.is_stable(g), (method, g)

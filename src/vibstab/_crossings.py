@@ -51,8 +51,12 @@ def offset(f: Factors, w: float, level: float) -> float:
     return float(f.phase_offset(np.array([w]), _quarters(level))[0])
 
 
-def _refine(f: Factors, w1: float, w2: float, level: float) -> float:
-    """The root of ``phase(w) = level`` bracketed by ``[w1, w2]``."""
+def _refine(f: Factors, w1: float, w2: float, level: float) -> float | None:
+    """The root of ``phase(w) = level`` bracketed by ``[w1, w2]``.
+
+    None if the sign change is a jump of the phase by pi, not a crossing: at a zero of
+    ``L0`` on the imaginary axis (a notch) the locus passes through the origin.
+    """
     g1 = offset(f, w1, level)
     g2 = offset(f, w2, level)
     if g2 == 0.0:
@@ -62,9 +66,12 @@ def _refine(f: Factors, w1: float, w2: float, level: float) -> float:
     if g1 * g2 > 0.0:
         # the enclosure said there is a crossing but rounding hides the sign change
         return w1 if abs(g1) < abs(g2) else w2
-    return float(
+    root = float(
         brentq(lambda w: offset(f, w, level), w1, w2, xtol=1e-300, rtol=_RTOL, maxiter=500)
     )
+    rate = abs(float(f.dphase(np.array([root]))[0]))
+    # at a true crossing the offset left is a few ulps of the frequency times the rate
+    return root if abs(offset(f, root, level)) <= 1e-9 * max(rate, 1.0) * root else None
 
 
 def _search(f: Factors, w1: float, w2: float, out: list[float]) -> None:
@@ -81,8 +88,9 @@ def _search(f: Factors, w1: float, w2: float, out: list[float]) -> None:
             inc = pb >= pa
             for lev in levels:
                 hit = (pa < lev <= pb) if inc else (pb <= lev < pa)
-                if hit:
-                    out.append(_refine(f, a, b, lev))
+                root = _refine(f, a, b, lev) if hit else None
+                if root is not None:
+                    out.append(root)
             continue
         m = math.sqrt(a * b) if a > 0.0 and b > 4.0 * a else 0.5 * (a + b)
         pm = _phase1(f, m)
