@@ -251,6 +251,7 @@ def _delay_chunk(
     w_mono, mono_ok = monotone_from(s, p)
     bad = ~(mono_ok > 0)
     prev = np.zeros(n)
+    step = np.zeros(n)  # 2 pi / |phi'| at the previous crossing: the next one's first guess
     idx = np.flatnonzero(~bad)
     q = s.first_odd_level()
     a_rad = s.quarters_at_zero * _HALF_PI
@@ -264,7 +265,9 @@ def _delay_chunk(
         lo = np.maximum(prev[idx], (b_rad - level) / rate)
         hi = np.maximum((a_rad - level) / rate, lo)
         lv = np.full(idx.size, level)
-        w, g, d, cert = bracketed_newton(s, sub, lv, lo, hi, np.where(lo > 0.0, lo, 0.5 * hi))
+        guess = np.where(step[idx] > 0.0, prev[idx] + step[idx], np.where(lo > 0.0, lo, 0.5 * hi))
+        w, g, d, cert = bracketed_newton(s, sub, lv, lo, hi, guess)
+        step[idx] = 2.0 * math.pi / np.abs(d)
         logm = _corrected_logmag(s, sub, w, g, d)
         ok = cert > 0
         better = ok & (logm > best[idx])
