@@ -204,3 +204,26 @@ def test_notch_on_the_imaginary_axis(spec):
             else:
                 stable = round(rhp_zero_count(spec, g, tail_frequency(spec, g))) == 0
             assert stable == lim.is_stable(g), (method, g)
+
+
+def _heavy(seed: int, count: int) -> list[Spec]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        s = random_specs(seed + i, 1, delay=bool(i % 2))[0]
+        out.append(Spec(s.feedback, float(10 ** rng.uniform(0, 1)), s.alphas, s.betas, s.tau))
+    return out
+
+
+@pytest.mark.parametrize("spec", _heavy(8, 8), ids=lambda s: f"{s.feedback[:3]}-tau{s.tau:.2g}")
+def test_heavily_damped_plants(spec):
+    """zeta >= 1: the plant's poles are real (the engine's factor-by-factor path)."""
+    lim = vs.stability_limits(spec.loop())
+    ends = [x for iv in lim.stable_gain_intervals for x in iv if x]
+    near = [e * (1 + s * 1e-5) for e in ends for s in (-1, 1)]
+    for g in [*np.geomspace(1.3e-3, 0.77e4, 8), *near]:
+        if spec.tau == 0.0:
+            stable = is_stable_by_poles(spec, g)
+        else:
+            stable = round(rhp_zero_count(spec, g, tail_frequency(spec, g))) == 0
+        assert stable == lim.is_stable(g), g
