@@ -144,15 +144,15 @@ def stability_map(
     arrays += [np.asarray(a, dtype=float) for a in alphas]
     arrays += [np.asarray(b, dtype=float) for b in betas]
     arrays.append(np.asarray(0.0 if tau is None else tau, dtype=float))
-    arrays = list(np.broadcast_arrays(*arrays))
+    out_shape = np.broadcast_shapes(*(x.shape for x in arrays))
+    arrays = [np.atleast_1d(x) for x in np.broadcast_arrays(*arrays)]
     names = ["zeta"] + [f"alpha_{i + 1}" for i in range(len(alphas))]
     names += [f"beta_{j + 1}" for j in range(len(betas))] + ["tau"]
     for name, x in zip(names, arrays, strict=True):
         if name != "tau" or structure.delay:
             _check(name, x)
     shape = arrays[0].shape
-    flat = [x.ravel() for x in arrays]
-    size = flat[0].size
+    size = int(np.prod(shape))
     gmax = np.empty(size)
     crit = np.empty(size)
     stable = np.empty(size, dtype=bool)
@@ -161,20 +161,18 @@ def stability_map(
     nb = structure.lowpass
     for start in range(0, size, chunk):
         sl = slice(start, min(start + chunk, size))
-        p = Params(
-            np.ascontiguousarray(flat[0][sl]),
-            tuple(np.ascontiguousarray(x[sl]) for x in flat[1 : 1 + na]),
-            tuple(np.ascontiguousarray(x[sl]) for x in flat[1 + na : 1 + na + nb]),
-            np.ascontiguousarray(flat[-1][sl]),
-        )
+        # gather this chunk from the (possibly broadcast, never copied) inputs
+        at = np.unravel_index(np.arange(sl.start, sl.stop), shape)
+        flat = [np.ascontiguousarray(x[at]) for x in arrays]
+        p = Params(flat[0], tuple(flat[1 : 1 + na]), tuple(flat[1 + na : 1 + na + nb]), flat[-1])
         g, w, st, bad = _chunk(structure, p)
         if np.any(bad):
             _scalar_fill(structure, p.take(np.flatnonzero(bad)), g, w, st, bad)
         gmax[sl], crit[sl], stable[sl], fb[sl] = g, w, st, bad
         if progress is not None:
             progress(sl.stop - sl.start)
-    return MapResult(structure, gmax.reshape(shape), crit.reshape(shape),
-                     stable.reshape(shape), fb.reshape(shape))
+    return MapResult(structure, gmax.reshape(out_shape), crit.reshape(out_shape),
+                     stable.reshape(out_shape), fb.reshape(out_shape))
 
 
 def _chunk(s: ChainStructure, p: Params) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:

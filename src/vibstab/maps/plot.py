@@ -1,0 +1,150 @@
+"""Plots of stability maps (matplotlib is imported when a function is called).
+
+* :func:`plot_gain_map`: filled contours of ``g_max`` with a logarithmic colour scale
+  over two swept parameters (alpha-zeta, zeta-tau, ...).
+* :func:`plot_approximation_error`: where the paper's closed forms (Tables 1 to 3)
+  hold within 1 %, 5 % and 20 % of the exact map.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .._types import FloatArray
+
+ERROR_LEVELS = (0.01, 0.05, 0.2)
+
+
+def _plane(ds: Any, x: str | None, y: str | None) -> tuple[str, str]:
+    dims = [d for d in ds.max_gain.dims if ds.sizes[d] > 1]
+    if x is None or y is None:
+        if len(dims) != 2:
+            raise ValueError(f"pick x and y: the map has swept dimensions {dims}")
+        pref = [d for d in ("alpha", "tau", "beta", "zeta") if d in dims]
+        x, y = (pref[0], pref[1]) if x is None and y is None else (x or dims[0], y or dims[1])
+    return x, y
+
+
+def _select(ds: Any, x: str, y: str) -> Any:
+    extra = {d: 0 for d in ds.max_gain.dims if d not in (x, y)}
+    return ds.isel(extra) if extra else ds
+
+
+def plot_gain_map(ds: Any, x: str | None = None, y: str | None = None, ax: Any = None) -> Any:
+    """Filled contours of ``max_gain`` over the ``x``-``y`` plane (log axes, log colour).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map from :func:`vibstab.maps.dataset.map_dataset` with two swept dimensions
+        (other dimensions are taken at their first value).
+    x, y : str, optional
+        Dimension names; by default alpha or tau on x.
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    x, y = _plane(ds, x, y)
+    sub = _select(ds, x, y)
+    g = sub.max_gain.transpose(y, x).values
+    finite = np.isfinite(g) & (g > 0)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.4, 4.8))
+    if np.any(finite):
+        lo, hi = float(np.min(g[finite])), float(np.max(g[finite]))
+        hi = max(hi, lo * 1.0001)
+        levels = np.geomspace(lo, hi, 25)
+        cs = ax.contourf(sub[x].values, sub[y].values, np.where(finite, g, np.nan),
+                         levels=levels, norm=LogNorm(lo, hi), cmap="viridis")
+        ax.figure.colorbar(cs, ax=ax, label=f"max gain ({ds.attrs.get('gain_unit', '')})")
+    stable = sub.stable_for_all_gains.transpose(y, x).values.astype(bool)
+    if np.any(stable):
+        ax.contourf(sub[x].values, sub[y].values, stable.astype(float), levels=[0.5, 1.5],
+                    colors="none", hatches=["//"])
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.set_title(str(ds.attrs.get("chain", "")), fontsize=8)
+    return ax
+
+
+def approximation_error(ds: Any) -> Any:
+    """Relative error ``|g_paper / g_exact - 1|`` of the paper's closed form over the map.
+
+    Tables 1-2 (:func:`vibstab.table1_2`) for identical high-pass filters, Table 3
+    (:func:`vibstab.table3`) for a pure delay; NaN where the paper has no value.
+    """
+    import xarray as xr
+
+    from ..approximations import table1_2, table3
+
+    fb = ds.attrs["feedback"]
+    n = int(ds.attrs["highpass"])
+    delay = bool(ds.attrs["delay"])
+    lowpass = int(ds.attrs["lowpass"])
+    exact = ds["max_gain"]
+
+    def grid(name: str) -> FloatArray:
+        return np.asarray(xr.broadcast(ds[name], exact)[0].transpose(*exact.dims).values,
+                          dtype=float)
+
+    z = grid("zeta")
+    if delay and n == 0 and lowpass == 0:
+        t = grid("tau")
+        approx = np.vectorize(lambda zz, tt: table3(fb, zz, tt).max_gain or math.nan, otypes=[float])(z, t)
+    elif not delay and n > 0 and lowpass == 0:
+        a = grid("alpha")
+
+        def cell(zz: float, aa: float) -> float:
+            ap = table1_2(fb, n, zz, aa)
+            return math.nan if ap is None or ap.max_gain is None else ap.max_gain
+
+        approx = np.vectorize(cell, otypes=[float])(z, a)
+    else:
+        approx = np.full(exact.shape, np.nan)
+    err: FloatArray = np.abs(approx / exact.values - 1.0)
+    return xr.DataArray(err, dims=exact.dims, coords=exact.coords, name="relative_error")
+
+
+def plot_approximation_error(
+    ds: Any, x: str | None = None, y: str | None = None, ax: Any = None
+) -> Any:
+    """Where the paper's max-gain formula holds within 1 %, 5 % and 20 %.
+
+    Shades the regions by the error band and draws the 1 %, 5 % and 20 % contours of
+    :func:`approximation_error`.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    import matplotlib.pyplot as plt
+
+    x, y = _plane(ds, x, y)
+    err = _select(approximation_error(ds).to_dataset(), x, y)["relative_error"]
+    e = err.transpose(y, x).values
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.4, 4.8))
+    xs, ys = ds[x].values, ds[y].values
+    if np.any(np.isfinite(e)):
+        bands = [0.0, *ERROR_LEVELS, np.inf]
+        cf = ax.contourf(xs, ys, np.nan_to_num(e, nan=np.inf, posinf=1e300), levels=bands,
+                         colors=["#1a9850", "#91cf60", "#fee08b", "#f46d43"])
+        cs = ax.contour(xs, ys, e, levels=list(ERROR_LEVELS), colors="k", linewidths=0.8)
+        ax.clabel(cs, fmt={lv: f"{100 * lv:g} %" for lv in ERROR_LEVELS}, fontsize=7)
+        ax.figure.colorbar(cf, ax=ax, label="|paper / exact - 1|")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.set_title(f"paper's formula vs exact: {ds.attrs.get('chain', '')}", fontsize=8)
+    return ax
