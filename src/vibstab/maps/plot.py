@@ -29,7 +29,7 @@ def _plane(ds: Any, x: str | None, y: str | None) -> tuple[str, str]:
 
 
 def _select(ds: Any, x: str, y: str) -> Any:
-    extra = {d: 0 for d in ds.max_gain.dims if d not in (x, y)}
+    extra = {d: 0 for d in ds.dims if d not in (x, y)}
     return ds.isel(extra) if extra else ds
 
 
