@@ -136,12 +136,13 @@ def plot_approximation_error(
         _, ax = plt.subplots(figsize=(6.4, 4.8))
     xs, ys = ds[x].values, ds[y].values
     if np.any(np.isfinite(e)):
-        bands = [0.0, *ERROR_LEVELS, np.inf]
-        cf = ax.contourf(xs, ys, np.nan_to_num(e, nan=np.inf, posinf=1e300), levels=bands,
+        top = max(1.0, float(np.nanmax(np.where(np.isfinite(e), e, 0.0)))) * 2.0
+        bands = [0.0, *ERROR_LEVELS, top]
+        cf = ax.contourf(xs, ys, np.where(np.isfinite(e), e, top), levels=bands,
                          colors=["#1a9850", "#91cf60", "#fee08b", "#f46d43"])
         cs = ax.contour(xs, ys, e, levels=list(ERROR_LEVELS), colors="k", linewidths=0.8)
         ax.clabel(cs, fmt={lv: f"{100 * lv:g} %" for lv in ERROR_LEVELS}, fontsize=7)
-        ax.figure.colorbar(cf, ax=ax, label="|paper / exact - 1|")
+        ax.figure.colorbar(cf, ax=ax, spacing="uniform", label="|paper / exact - 1|")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(x)
