@@ -1,6 +1,6 @@
 """The vectorised exact engine: stability limits of a fixed chain over parameter arrays.
 
-It gives the answers of :func:`vibstab.stability_limits` (to about 1e-13
+It gives the answers of :func:`vibstab.stability_limits` (to about 1e-12
 relative) for millions of configurations of one :class:`ChainStructure`, chunk by
 chunk, so that memory is bounded by the chunk size. Configurations that the fast
 path cannot certify are handed to the scalar engine and counted.
