@@ -88,10 +88,10 @@ def test_crossings_agree_with_mpmath(spec):
     assert max(ew, eg) <= accuracy
 
 
-def test_accuracy_estimate_is_pessimistic_near_a_light_resonance():
-    """Finding: ``accuracy`` is ``(1 + |Omega dln|L0|/dOmega|) * 8.9e-16``, which exceeds
-    the 1e-10 target for crossings within ~1e-6 of a resonance although the crossing
-    magnitude is computed to ~1e-15 there (sub-ulp correction); see the agreement note."""
+def test_accuracy_estimate_bounds_the_error_near_a_light_resonance():
+    """``accuracy`` is the phase rounding over the phase rate (times the magnitude
+    slope for the gain): it bounds the mpmath error and meets the 1e-10 target even
+    for crossings within ~1e-6 of a resonance."""
     ew, eg, accuracy = max_crossing_errors(HARD[1])
     assert max(ew, eg) < 1e-14
-    assert accuracy > 1e-10
+    assert max(ew, eg) <= accuracy < 1e-10

@@ -139,6 +139,23 @@ class Factors:
             R = R - pr
         return np.asarray(Q, dtype=float), np.asarray(R - 2.0 * math.pi * self.tau * w, dtype=float)
 
+    def phase_rounding(self, w: FloatArray) -> FloatArray:
+        """A bound on the rounding error of :meth:`phase_offset` at ``w`` (radians).
+
+        The quarter turns are exact integers; each residual angle carries a few ulps
+        of itself, and the delay term a few ulps of ``2 pi tau w``.
+        """
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        roots, _ = self._split()
+        total = np.zeros(w.shape)
+        if roots.size:
+            total = total + np.sum(np.abs(self._angle_parts(w, roots)[1]), axis=0)
+        if self.plant_zeta is not None:
+            total = total + np.abs(self._pair_parts(w)[1])
+        total = total + 2.0 * math.pi * self.tau * w
+        eps = float(np.finfo(float).eps)
+        return np.asarray(4.0 * eps * total, dtype=float)
+
     def phase(self, w: FloatArray) -> FloatArray:
         """Unwrapped phase of ``L0(j w)`` in radians (continuous in ``w >= 0``)."""
         Q, R = self.phase_parts(w)

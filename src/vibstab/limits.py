@@ -270,8 +270,7 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
         d = _direction(f, w)
         crossings.append(Crossing(frequency=w, real=-mag, direction=d))
         events.add(1.0 / mag, 2.0 * d, w)
-        slope = abs(w * float(f.dlogmag(np.array([w]))[0]))
-        accuracy = max(accuracy, (1.0 + slope) * cx._RTOL + 4.0 * _EPS * f.roots.size)
+        accuracy = max(accuracy, _crossing_accuracy(f, w))
 
     l_zero = f.value_at_zero()
     if l_zero.real < 0.0:
@@ -318,6 +317,22 @@ def _crossing_magnitude(f: Factors, w: float) -> float:
     if rate != 0.0:
         log_mag -= float(f.dlogmag(x)[0]) * cx.offset(f, w, level) / rate
     return math.exp(log_mag)
+
+
+def _crossing_accuracy(f: Factors, w: float) -> float:
+    """Estimated relative error of a crossing's frequency and gain.
+
+    The frequency is uncertain by the phase rounding over the phase rate; the gain by
+    that times the magnitude slope (the sub-ulp correction of
+    :func:`_crossing_magnitude` removes the error of rounding ``w`` itself), plus the
+    rounding of the magnitude's factors.
+    """
+    x = np.array([w])
+    rate = abs(float(f.dphase(x)[0]))
+    dw = float(f.phase_rounding(x)[0]) / rate if rate > 0.0 else math.inf
+    freq_err = max(dw / w, 2.0 * _EPS)
+    gain_err = abs(float(f.dlogmag(x)[0])) * dw + 4.0 * _EPS * max(1, f.roots.size)
+    return max(freq_err, gain_err)
 
 
 def _tail(f: Factors, w_hi: float, freqs: list[float]) -> tuple[list[float], float | None]:
