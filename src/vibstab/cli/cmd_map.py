@@ -80,7 +80,8 @@ def run(args: argparse.Namespace) -> int:
 
             from ..maps.dataset import local_client
 
-            client = local_client() if args.dask == "local" else Client(args.dask)
+            client = (local_client() if args.dask == "local"
+                      else Client(args.dask))  # type: ignore[no-untyped-call]
         elif not args.no_progress:
             from tqdm import tqdm
 

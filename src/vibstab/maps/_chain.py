@@ -161,8 +161,10 @@ def phase(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
 
 
 def dphase(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
-    """``d phi / d w``: ``-2 zeta (1 + w^2)/|D|^2 - sum a/(1 + a^2 w^2) - sum b/(b^2 + w^2)
-    - 2 pi tau`` (always < 0)."""
+    """Phase rate ``d phi / d w`` (always < 0).
+
+    ``-2 zeta (1 + w^2)/|D|^2 - sum a/(1 + a^2 w^2) - sum b/(b^2 + w^2) - 2 pi tau``.
+    """
     re = (1.0 - w) * (1.0 + w)
     im = 2.0 * p.zeta * w
     out = -2.0 * p.zeta * (1.0 + w * w) / (re * re + im * im)
@@ -194,8 +196,10 @@ def logmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
 
 
 def dlogmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
-    """``d log|L0| / d w``: ``nz/w + (2 w Re D - 2 zeta Im D)/|D|^2 + sum 1/(w (1 + a^2 w^2))
-    - sum w/(b^2 + w^2)``."""
+    """Magnitude slope ``d log|L0| / d w``.
+
+    ``nz/w + (2 w Re D - 2 zeta Im D)/|D|^2 + sum 1/(w (1 + a^2 w^2)) - sum w/(b^2 + w^2)``.
+    """
     re = (1.0 - w) * (1.0 + w)
     im = 2.0 * p.zeta * w
     out = (2.0 * w * re - 2.0 * p.zeta * im) / (re * re + im * im) + s.nz / w

@@ -177,7 +177,7 @@ def map_dataset(
         out = [xr.DataArray(x, dims=dims) for x in (gmax, crit, stable)]
         n_fallback = r.n_fallback
     else:
-        per_dim = max(1, int(round(chunk ** (1.0 / max(len(dims), 1)))))
+        per_dim = max(1, round(chunk ** (1.0 / max(len(dims), 1))))
         chunks = {d: min(per_dim, grid[0].sizes[d]) for d in dims}
         dgrid = [g.chunk(chunks) if dims else g for g in grid]
         res = xr.apply_ufunc(
@@ -227,14 +227,16 @@ def local_client(n_workers: int | None = None, threads_per_worker: int = 1) -> A
     """A ``distributed.Client`` on a new local cluster (close both when done)."""
     from distributed import Client, LocalCluster
 
-    cluster = LocalCluster(n_workers=n_workers, threads_per_worker=threads_per_worker)
-    return Client(cluster)
+    cluster = LocalCluster(  # type: ignore[no-untyped-call]
+        n_workers=n_workers, threads_per_worker=threads_per_worker
+    )
+    return Client(cluster)  # type: ignore[no-untyped-call]
 
 
 def netcdf_engine() -> str:
     """``"h5netcdf"`` (NetCDF4) when h5py is importable, else ``"scipy"`` (NetCDF3)."""
     try:
-        import h5py  # noqa: F401
+        import h5py  # type: ignore[import-not-found,unused-ignore]  # noqa: F401
     except ImportError:
         return "scipy"
     return "h5netcdf"

@@ -100,7 +100,8 @@ def approximation_error(ds: Any) -> Any:
     z = grid("zeta")
     if delay and n == 0 and lowpass == 0:
         t = grid("tau")
-        approx = np.vectorize(lambda zz, tt: table3(fb, zz, tt).max_gain or math.nan, otypes=[float])(z, t)
+        approx = np.vectorize(lambda zz, tt: table3(fb, zz, tt).max_gain or math.nan,
+                              otypes=[float])(z, t)
     elif not delay and n > 0 and lowpass == 0:
         a = grid("alpha")
 
