@@ -22,7 +22,7 @@ from ._solve import bracketed_newton, polish, rational_roots
 
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
-DEFAULT_CHUNK = 65536
+DEFAULT_CHUNK = 16384
 MAX_DELAY_CROSSINGS = 4000
 """Crossings followed per configuration with a delay before giving it to the scalar engine."""
 
@@ -161,9 +161,7 @@ def stability_map(
     nb = structure.lowpass
     for start in range(0, size, chunk):
         sl = slice(start, min(start + chunk, size))
-        # gather this chunk from the (possibly broadcast, never copied) inputs
-        at = np.unravel_index(np.arange(sl.start, sl.stop), shape)
-        flat = [np.ascontiguousarray(x[at]) for x in arrays]
+        flat = [_gather(x, sl, shape) for x in arrays]
         p = Params(flat[0], tuple(flat[1 : 1 + na]), tuple(flat[1 + na : 1 + na + nb]), flat[-1])
         g, w, st, bad = _chunk(structure, p)
         if np.any(bad):
@@ -173,6 +171,20 @@ def stability_map(
             progress(sl.stop - sl.start)
     return MapResult(structure, gmax.reshape(out_shape), crit.reshape(out_shape),
                      stable.reshape(out_shape), fb.reshape(out_shape))
+
+
+def _gather(x: FloatArray, sl: slice, shape: tuple[int, ...]) -> FloatArray:
+    """The chunk ``sl`` of the flattened ``x``; a view if ``x`` is a full C-ordered array.
+
+    Broadcast inputs (zero strides) are gathered by index, so that a grid of 1-D axes
+    is never expanded to its full size.
+    """
+    if x.flags.c_contiguous:
+        return x.reshape(-1)[sl]
+    if not any(x.strides):  # one value broadcast everywhere
+        return np.full(sl.stop - sl.start, x.flat[0])
+    at = np.unravel_index(np.arange(sl.start, sl.stop), shape)
+    return np.ascontiguousarray(x[at])
 
 
 def _chunk(s: ChainStructure, p: Params) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
