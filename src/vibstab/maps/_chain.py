@@ -120,11 +120,14 @@ class ChainStructure:
 
     def describe(self) -> str:
         """One line naming the structure."""
-        parts = [f"{self.feedback} feedback"]
-        parts.append(f"{self.highpass} high-pass (alpha_1..alpha_{self.highpass})"
-                     if self.highpass else "no high-pass")
-        parts.append(f"{self.lowpass} low-pass (beta_1..beta_{self.lowpass})"
-                     if self.lowpass else "no low-pass")
+        def count(n: int, what: str, sym: str) -> str:
+            if n == 0:
+                return f"no {what}"
+            names = f"{sym}_1" if n == 1 else f"{sym}_1..{sym}_{n}"
+            return f"{n} {what} ({names})"
+
+        parts = [f"{self.feedback} feedback", count(self.highpass, "high-pass", "alpha"),
+                 count(self.lowpass, "low-pass", "beta")]
         parts.append("delay tau" if self.delay else "no delay")
         return ", ".join(parts)
 
