@@ -181,3 +181,17 @@ def test_bad_input(kwargs, name):
         stability_map(ChainStructure("velocity", 1), **kwargs)
     with pytest.raises(vs.ParameterError):
         ChainStructure("jerk")  # type: ignore[arg-type]
+
+
+def test_bad_closed_form_estimate_is_recovered(monkeypatch):
+    # a closed-form root that fails certification is re-solved by bracketing on the phase
+    from vibstab.maps import engine
+
+    s = ChainStructure("velocity", 2, 2)
+    zeta, alphas, betas, _ = _sample(np.random.default_rng(11), s, 5)
+    good = stability_map(s, zeta, alphas, betas)
+    monkeypatch.setattr(engine, "rational_roots",
+                        lambda s, p: [np.full(p.zeta.size, 1e3)] * len(s.levels_rational()))
+    again = stability_map(s, zeta, alphas, betas)
+    assert again.n_fallback == 0
+    np.testing.assert_allclose(again.max_gain, good.max_gain, rtol=1e-12)

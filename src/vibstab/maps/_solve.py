@@ -7,7 +7,8 @@ Two ways in:
   ``Im E(j w)/w`` (``A`` even), ``E`` the denominator of ``L0`` over its
   numerator's ``(j w)^A``. All coefficients of ``E`` are positive sums, so the
   polynomial's coefficients carry full relative accuracy; degree 1 and 2 are
-  solved in closed form. The phase's monotonicity fixes which root is which level.
+  solved in closed form, degree 3 by Viete's trigonometric form (all its roots are
+real). The phase's monotonicity fixes which root is which level.
 * :func:`bracketed_newton`: safeguarded Newton on the phase, bisection (geometric
   while the bracket spans more than a factor 4) whenever a step leaves the bracket.
 
@@ -62,7 +63,7 @@ def rational_roots(s: ChainStructure, p: Params) -> list[FloatArray] | None:
     """Initial crossing frequencies of a rational chain, one array per level.
 
     Returns the estimates in the order of :meth:`ChainStructure.levels_rational`
-    (NaN where the closed form fails), or None when the degree is above 2.
+    (NaN where the closed form fails), or None when the degree is above 3.
     """
     c = u_polynomial(s, p)
     deg = len(c) - 1
@@ -83,7 +84,37 @@ def rational_roots(s: ChainStructure, p: Params) -> list[FloatArray] | None:
         hi = np.maximum(u1, u2)
         with np.errstate(invalid="ignore"):
             return [np.sqrt(lo), np.sqrt(hi)]
+    if deg == 3:
+        return [np.sqrt(u) for u in _real_cubic_roots(*c)]
     return None
+
+
+def _real_cubic_roots(
+    c0: FloatArray, c1: FloatArray, c2: FloatArray, c3: FloatArray
+) -> list[FloatArray]:
+    """The three real roots, ascending, of ``c3 u^3 + c2 u^2 + c1 u + c0`` (Viete).
+
+    The smallest root is recomputed from the product of the roots, ``-c0/c3``, which
+    keeps it accurate when the roots are far apart. The results are only first
+    guesses: the caller certifies each on the phase.
+    """
+    b, c, d = c2 / c3, c1 / c3, c0 / c3
+    shift = b / 3.0
+    p = c - b * shift
+    q = (2.0 * shift * shift - c) * shift + d
+    with np.errstate(invalid="ignore", divide="ignore"):
+        m = 2.0 * np.sqrt(-p / 3.0)
+        arg = np.clip(3.0 * q / (p * m), -1.0, 1.0)
+        theta = np.arccos(arg) / 3.0
+        r3 = m * np.cos(theta) - shift
+        r2 = m * np.cos(theta - 2.0 * math.pi / 3.0) - shift
+        r1 = m * np.cos(theta + 2.0 * math.pi / 3.0) - shift
+        lo = np.minimum(np.minimum(r1, r2), r3)
+        hi = np.maximum(np.maximum(r1, r2), r3)
+        mid = r1 + r2 + r3 - lo - hi
+        small = -d / (mid * hi)
+    lo = np.where(np.isfinite(small) & (small > 0.0), small, lo)
+    return [lo, mid, hi]
 
 
 def polish(

@@ -113,8 +113,9 @@ def stability_map(
     ``g_max = 1 / max_k |L0(j w_k)|`` (and never returns to zero).
 
     * Rational chains: the crossings are the roots in ``u = w^2`` of a polynomial
-      whose degree equals the number of levels; degrees 1 and 2 in closed form, then
-      Newton on the phase. Higher degrees: safeguarded Newton on the phase.
+      whose degree equals the number of levels; degrees 1 to 3 in closed form, then
+      certified on the phase (bracketed Newton where that fails). Higher degrees:
+      safeguarded Newton on the phase.
     * Delay: the ``k``-th level is bracketed by
       ``(B pi/2 - L_k)/(2 pi tau) <= w_k <= (A pi/2 - L_k)/(2 pi tau)`` (and
       ``w_k > w_{k-1}``); crossings are followed until one lies beyond the
@@ -219,6 +220,11 @@ def _rational_chunk(
             continue
         if est is not None:
             w, g, d, cert = polish(s, p, est[i], q)
+            retry = np.flatnonzero(cert == 0)
+            if retry.size:  # closed form too inaccurate here: bracket on the phase instead
+                sub = p.take(retry)
+                wr, gr, dr, cr = _generic_level(s, sub, q, np.zeros(retry.size))
+                w[retry], g[retry], d[retry], cert[retry] = wr, gr, dr, cr
         else:
             w, g, d, cert = _generic_level(s, p, q, prev)
             prev = np.where(cert > 0, w, prev)
