@@ -114,7 +114,16 @@ def _real_cubic_roots(
         mid = r1 + r2 + r3 - lo - hi
         small = -d / (mid * hi)
     lo = np.where(np.isfinite(small) & (small > 0.0), small, lo)
-    return [lo, mid, hi]
+    out = []
+    for r in (lo, mid, hi):
+        for _ in range(2):  # Newton on the cubic: cheap, and it fixes Viete's cancellation
+            f = ((c3 * r + c2) * r + c1) * r + c0
+            df = (3.0 * c3 * r + 2.0 * c2) * r + c1
+            with np.errstate(invalid="ignore", divide="ignore"):
+                nr = r - f / df
+            r = np.where(np.isfinite(nr) & (nr > 0.0), nr, r)
+        out.append(r)
+    return out
 
 
 def polish(
