@@ -8,7 +8,7 @@ Two ways in:
   numerator's ``(j w)^A``. All coefficients of ``E`` are positive sums, so the
   polynomial's coefficients carry full relative accuracy; degree 1 and 2 are
   solved in closed form, degree 3 by Viete's trigonometric form (all its roots are
-real). The phase's monotonicity fixes which root is which level.
+  real). The phase's monotonicity fixes which root is which level.
 * :func:`bracketed_newton`: safeguarded Newton on the phase, bisection (geometric
   while the bracket spans more than a factor 4) whenever a step leaves the bracket.
 
