@@ -163,7 +163,16 @@ def map_dataset(
     size = int(np.prod([grid[0].sizes[d] for d in dims])) if dims else 1
     fn = _compute(structure, chunk, names)
     if dask_client is None:
-        data = [np.asarray(g.values) for g in grid]
+        # 1-D axes shaped for NumPy broadcasting: the engine gathers each chunk from them
+        data = []
+        for n in names:
+            v = params[n]
+            shape = [1] * len(dims)
+            if v.size > 1:
+                shape[dims.index(n)] = v.size
+                data.append(v.reshape(shape))
+            else:
+                data.append(np.full(shape, v[0]) if dims else np.asarray(v[0]))
         r = stability_map(
             structure,
             data[0],
