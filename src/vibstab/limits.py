@@ -54,8 +54,30 @@ class Crossing:
         return -1.0 / self.real
 
 
+class SIResult:
+    """SI views of a result with ``max_gain``, ``critical_frequency`` and ``loop``."""
+
+    max_gain: float | None
+    critical_frequency: float | None
+    loop: Loop | None
+
+    @property
+    def max_gain_si(self) -> float | None:
+        """Max gain in SI units (kg, N s/m or N/m); needs a physical plant."""
+        if self.max_gain is None or self.loop is None:
+            return None
+        return self.loop.gain_to_si(self.max_gain)
+
+    @property
+    def critical_frequency_hz(self) -> float | None:
+        """Critical frequency in Hz; needs a physical plant."""
+        if self.critical_frequency is None or self.loop is None:
+            return None
+        return self.loop.frequency_to_hz(self.critical_frequency)
+
+
 @dataclass(frozen=True)
-class StabilityLimits:
+class StabilityLimits(SIResult):
     """Exact stability limits of a loop, at all positive gains.
 
     Attributes
@@ -102,20 +124,6 @@ class StabilityLimits:
     high_frequency_magnitude: float
     approximation: object | None = None
     loop: Loop | None = field(default=None, repr=False, compare=False)
-
-    @property
-    def max_gain_si(self) -> float | None:
-        """Max gain in SI units (kg, N s/m or N/m); needs a physical plant."""
-        if self.max_gain is None or self.loop is None:
-            return None
-        return self.loop.gain_to_si(self.max_gain)
-
-    @property
-    def critical_frequency_hz(self) -> float | None:
-        """Critical frequency in Hz; needs a physical plant."""
-        if self.critical_frequency is None or self.loop is None:
-            return None
-        return self.loop.frequency_to_hz(self.critical_frequency)
 
     def is_stable(self, gain: float) -> bool:
         """Whether the closed loop is stable at normalised gain ``gain``."""

@@ -30,7 +30,7 @@ from .._factors import Factors
 from .._types import FloatArray
 from ..blocks import Block
 from ..errors import CannotAssessError, ModelError
-from ..limits import Crossing, StabilityLimits, stability_limits
+from ..limits import Crossing, SIResult, StabilityLimits, stability_limits
 from ..loop import Loop
 from .measured import Measured
 
@@ -40,7 +40,7 @@ POINTS_PER_DECADE = 20
 
 
 @dataclass(frozen=True)
-class MeasuredLimits:
+class MeasuredLimits(SIResult):
     """Stability limits of a loop with measured blocks, from the data.
 
     Attributes
@@ -87,20 +87,6 @@ class MeasuredLimits:
     loop: Loop | None = field(default=None, repr=False, compare=False)
 
     stable_for_all_gains = False
-
-    @property
-    def max_gain_si(self) -> float | None:
-        """Max gain in SI units (kg, N s/m or N/m)."""
-        if self.max_gain is None or self.loop is None:
-            return None
-        return self.loop.gain_to_si(self.max_gain)
-
-    @property
-    def critical_frequency_hz(self) -> float | None:
-        """Critical frequency in Hz."""
-        if self.critical_frequency is None or self.loop is None:
-            return None
-        return self.loop.frequency_to_hz(self.critical_frequency)
 
     @property
     def frequency_range_hz(self) -> tuple[float, float] | None:
