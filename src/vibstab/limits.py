@@ -154,11 +154,11 @@ def _is_level(phase: float) -> bool:
 class _Events:
     """Breakpoints of the winding number as a function of gain."""
 
-    items: list[tuple[float, float, int, float]] = field(default_factory=list)
-    # (gain, weight, index into crossings or -1, frequency)
+    items: list[tuple[float, float, float]] = field(default_factory=list)
+    """(gain, change of the counter-clockwise winding number, frequency)"""
 
     def add(self, gain: float, weight: float, frequency: float) -> None:
-        self.items.append((gain, weight, -1, frequency))
+        self.items.append((gain, weight, frequency))
 
     def intervals(
         self, cap: float | None
@@ -175,7 +175,7 @@ class _Events:
             g = items[i][0]
             j = i
             total = 0.0
-            freq = items[i][3]
+            freq = items[i][2]
             while j < len(items) and items[j][0] <= g * (1.0 + 1e-13):
                 total += items[j][1]
                 j += 1
@@ -186,7 +186,7 @@ class _Events:
             if before == 0.0 and winding != 0.0:
                 if start is not None and start < g:
                     intervals.append((start, g))
-                if max_gain is None and start == 0.0:
+                if start == 0.0:
                     max_gain, crit = g, freq
                 start = None
             elif before != 0.0 and winding == 0.0:
@@ -194,8 +194,9 @@ class _Events:
             i = j
         if start is not None:
             intervals.append((start, cap))
-            if start == 0.0:
-                max_gain, crit = cap, (None if cap is None else math.inf)
+            if start == 0.0 and cap is not None:
+                # the tail was not followed to the end: the limit is at least ``cap``
+                max_gain, crit = cap, math.inf
         return tuple(intervals), max_gain, crit
 
 
