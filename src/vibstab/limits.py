@@ -150,54 +150,48 @@ def _is_level(phase: float) -> bool:
     return abs(phase - (2 * m + 1) * _PI) <= 1e-12 * max(1.0, abs(phase))
 
 
-@dataclass
-class _Events:
-    """Breakpoints of the winding number as a function of gain."""
+Event = tuple[float, float, float]
+"""A breakpoint of the winding number: (gain, change of the counter-clockwise winding
+number about ``-1/g`` as ``g`` passes it, frequency of the crossing)."""
 
-    items: list[tuple[float, float, float]] = field(default_factory=list)
-    """(gain, change of the counter-clockwise winding number, frequency)"""
 
-    def add(self, gain: float, weight: float, frequency: float) -> None:
-        self.items.append((gain, weight, frequency))
+def sweep_winding(
+    events: list[Event], cap: float | None
+) -> tuple[tuple[tuple[float, float | None], ...], float | None, float | None]:
+    """Stable gain intervals, the max gain and its frequency, from winding-number events.
 
-    def intervals(
-        self, cap: float | None
-    ) -> tuple[tuple[tuple[float, float | None], ...], float | None, float | None]:
-        """Stable intervals, the max gain and its frequency."""
-        items = sorted(self.items, key=lambda t: t[0])
-        intervals: list[tuple[float, float | None]] = []
-        winding = 0.0
-        start: float | None = 0.0
-        max_gain: float | None = None
-        crit: float | None = None
-        i = 0
-        while i < len(items):
-            g = items[i][0]
-            j = i
-            total = 0.0
-            freq = items[i][2]
-            while j < len(items) and items[j][0] <= g * (1.0 + 1e-13):
-                total += items[j][1]
-                j += 1
-            if cap is not None and g >= cap:
-                break
-            before = winding
-            winding += total
-            if before == 0.0 and winding != 0.0:
-                if start is not None and start < g:
-                    intervals.append((start, g))
-                if start == 0.0:
-                    max_gain, crit = g, freq
-                start = None
-            elif before != 0.0 and winding == 0.0:
-                start = g
-            i = j
-        if start is not None:
-            intervals.append((start, cap))
-            if start == 0.0 and cap is not None:
-                # the tail was not followed to the end: the limit is at least ``cap``
-                max_gain, crit = cap, math.inf
-        return tuple(intervals), max_gain, crit
+    The winding number is 0 at small gains; the gains where it is 0 again are stable.
+    Events at or above ``cap`` are ignored and the last interval ends at ``cap``. The
+    max gain is None when the interval that starts at 0 reaches ``cap``.
+    """
+    items = sorted(e for e in events if cap is None or e[0] < cap)
+    intervals: list[tuple[float, float | None]] = []
+    winding = 0.0
+    start: float | None = 0.0
+    max_gain: float | None = None
+    crit: float | None = None
+    i = 0
+    while i < len(items):
+        g = items[i][0]
+        j = i
+        total = 0.0
+        while j < len(items) and items[j][0] <= g * (1.0 + 1e-12):
+            total += items[j][1]
+            j += 1
+        before = winding
+        winding += total
+        if before == 0.0 and winding != 0.0:
+            if start is not None and start < g:
+                intervals.append((start, g))
+            if start == 0.0:
+                max_gain, crit = g, items[i][2]
+            start = None
+        elif before != 0.0 and winding == 0.0:
+            start = g
+        i = j
+    if start is not None:
+        intervals.append((start, cap))
+    return tuple(intervals), max_gain, crit
 
 
 def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
@@ -269,7 +263,7 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
 
     crossings: list[Crossing] = []
     accuracy = 4.0 * _EPS * max(1, f.roots.size)
-    events = _Events()
+    events: list[Event] = []
     for w in sorted(freqs):
         if not (w > 0.0 and math.isfinite(w)):
             continue
@@ -278,19 +272,22 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
             continue
         d = _direction(f, w)
         crossings.append(Crossing(frequency=w, real=-mag, direction=d))
-        events.add(1.0 / mag, 2.0 * d, w)
+        events.append((1.0 / mag, 2.0 * d, w))
         accuracy = max(accuracy, _crossing_accuracy(f, w))
 
     l_zero = f.value_at_zero()
     if l_zero.real < 0.0:
-        events.add(-1.0 / l_zero.real, float(_direction(f, 0.0)), 0.0)
+        events.append((-1.0 / l_zero.real, float(_direction(f, 0.0)), 0.0))
     if f.tau == 0.0 and m_inf > 0.0 and _is_level(f.phase_at_infinity()):
         w_big = 1e8 * smax
-        events.add(1.0 / m_inf, float(_direction(f, w_big)), math.inf)
+        events.append((1.0 / m_inf, float(_direction(f, w_big)), math.inf))
     if f.tau > 0.0 and m_inf > 0.0:
-        events.add(1.0 / m_inf, -math.inf, math.inf)
+        events.append((1.0 / m_inf, -math.inf, math.inf))
 
-    intervals, max_gain, crit = events.intervals(checked)
+    intervals, max_gain, crit = sweep_winding(events, checked)
+    if checked is not None and max_gain is None:
+        # the tail was not followed to the end: the limit is at least ``checked``
+        max_gain, crit = checked, math.inf
     stable_all = max_gain is None and checked is None
     return StabilityLimits(
         feedback=loop.feedback,

@@ -30,7 +30,7 @@ from .._factors import Factors
 from .._types import FloatArray
 from ..blocks import Block
 from ..errors import CannotAssessError, ModelError
-from ..limits import Crossing, SIResult, StabilityLimits, stability_limits
+from ..limits import Crossing, SIResult, StabilityLimits, stability_limits, sweep_winding
 from ..loop import Loop
 from .measured import Measured
 
@@ -335,34 +335,8 @@ def _sweep(
     events: list[tuple[float, float, float]], cap: float
 ) -> tuple[tuple[tuple[float, float], ...], float | None, float | None]:
     """Stable intervals below ``cap``, max gain and its frequency, from (gain, weight, w)."""
-    items = sorted(e for e in events if e[0] < cap)
-    intervals: list[tuple[float, float]] = []
-    winding = 0.0
-    start: float | None = 0.0
-    max_gain: float | None = None
-    crit: float | None = None
-    i = 0
-    while i < len(items):
-        g = items[i][0]
-        total = 0.0
-        j = i
-        while j < len(items) and items[j][0] <= g * (1.0 + 1e-12):
-            total += items[j][1]
-            j += 1
-        before = winding
-        winding += total
-        if before == 0.0 and winding != 0.0:
-            if start is not None and start < g:
-                intervals.append((start, g))
-            if max_gain is None and start == 0.0:
-                max_gain, crit = g, items[i][2]
-            start = None
-        elif before != 0.0 and winding == 0.0:
-            start = g
-        i = j
-    if start is not None:
-        intervals.append((start, cap))
-    return tuple(intervals), max_gain, crit
+    intervals, max_gain, crit = sweep_winding(events, cap)
+    return tuple((lo, cap if hi is None else hi) for lo, hi in intervals), max_gain, crit
 
 
 def measured_limits(
