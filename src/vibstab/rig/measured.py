@@ -136,21 +136,21 @@ class Measured(Block):
             return float(self.max_magnitude_outside)
         return self.max_magnitude
 
-    def logmag(self, Omega: ArrayLike) -> FloatArray:
-        """Interpolated ``log |H|``; NaN outside the measured range."""
+    def _interp(self, Omega: ArrayLike, values: FloatArray) -> FloatArray:
+        """Interpolate ``values`` linearly in log frequency; NaN outside the range."""
         W = np.asarray(Omega, dtype=float)
         with np.errstate(divide="ignore", invalid="ignore"):
             x = np.log(W)
-        out = np.interp(x, self._log_w, self._log_mag)
+        out = np.interp(x, self._log_w, values)
         return np.asarray(np.where(self._inside(W), out, np.nan))
+
+    def logmag(self, Omega: ArrayLike) -> FloatArray:
+        """Interpolated ``log |H|``; NaN outside the measured range."""
+        return self._interp(Omega, self._log_mag)
 
     def phase(self, Omega: ArrayLike) -> FloatArray:
         """Interpolated unwrapped phase (rad); NaN outside the measured range."""
-        W = np.asarray(Omega, dtype=float)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = np.log(W)
-        out = np.interp(x, self._log_w, self._phase)
-        return np.asarray(np.where(self._inside(W), out, np.nan))
+        return self._interp(Omega, self._phase)
 
     def _inside(self, W: FloatArray) -> FloatArray:
         tol = 1e-12
