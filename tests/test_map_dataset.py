@@ -73,7 +73,9 @@ def test_dask_local_cluster_identical_to_numpy():
                      dashboard_address=None) as cluster,
         Client(cluster) as client,
     ):
-        got = map_dataset("velocity", chunk=8, dask_client=client, **KW)
+        steps: list[int] = []
+        got = map_dataset("velocity", chunk=8, dask_client=client, progress=steps.append, **KW)
+    assert len(steps) > 1 and sum(steps) == ref.max_gain.size  # one step per finished block
     for name in ("max_gain", "critical_frequency", "stable_for_all_gains"):
         np.testing.assert_array_equal(got[name].values, ref[name].values)
     assert got.max_gain.dims == ref.max_gain.dims

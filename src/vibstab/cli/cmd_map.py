@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
 
             client = (local_client() if args.dask == "local"
                       else Client(args.dask))  # type: ignore[no-untyped-call]
-        elif not args.no_progress:
+        if not args.no_progress:
             from tqdm import tqdm
 
             bar = tqdm(total=size, unit="cfg", file=sys.stderr, unit_scale=True)

@@ -196,7 +196,17 @@ def map_dataset(
             output_core_dims=[[], [], []],
             output_dtypes=[float, float, bool],
         )
-        out = list(dask_client.compute(list(res), sync=True))
+        persisted = dask_client.persist(list(res))
+        if progress is not None:
+            from distributed import as_completed, futures_of
+
+            blocks = futures_of(persisted[0])  # type: ignore[no-untyped-call]
+            done = 0
+            for k, _ in enumerate(as_completed(blocks), start=1):  # type: ignore[no-untyped-call]
+                step = size * k // len(blocks) - done
+                done += step
+                progress(step)
+        out = list(dask_client.compute(persisted, sync=True))
         n_fallback = -1
     ds = xr.Dataset(
         {
