@@ -24,9 +24,8 @@ from .loop import Loop
 
 _PI = math.pi
 _EPS = float(np.finfo(float).eps)
-GAIN_CHECK_FACTOR = 10.0
-"""With a delay, gains up to this multiple of the max gain are analysed exactly."""
 MAX_TAIL_WINDOWS = 20000
+"""Budget of frequency windows for following the tail of a locus with a delay."""
 
 
 @dataclass(frozen=True)
@@ -216,7 +215,8 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
     phase (computed factor by factor). Loops with a delay: recursive subdivision
     with exact enclosures of the phase and of its rate over each interval (each
     factor's phase is monotone), then Brent's method; the tail of the locus is
-    followed until ``|L0|`` is provably below ``1/(10 g_max)``. If ``|L0|`` tends to
+    followed until ``|L0|`` is provably monotone and every further crossing
+    clockwise, so that no later crossing can open a stable interval. If ``|L0|`` tends to
     ``M > 0`` at high frequency with a delay (acceleration feedback without a
     low-pass), all gains ``>= 1/M`` are unstable (the closed loop is of neutral type).
 
