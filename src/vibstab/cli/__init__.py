@@ -3,8 +3,9 @@
 Each subcommand lives in a module ``cmd_<name>.py`` of this package that defines
 ``register(subparsers)``; the module adds its parser and sets ``func`` to a
 function taking the parsed arguments and returning the exit status. Errors that
-bad input causes (:class:`~vibstab.errors.VibstabError`) are printed as one line
-on stderr with exit status 2.
+bad input causes (:class:`~vibstab.errors.VibstabError`), and errors reading or
+writing the files named on the command line (:class:`OSError`), are printed as one
+line on stderr with exit status 2.
 """
 
 from __future__ import annotations
@@ -54,6 +55,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         status: int = args.func(args)
     except VibstabError as exc:
         print(f"vibstab {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as exc:  # a file or folder named on the command line
+        where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+        print(f"vibstab {args.command}: error: {exc.strerror or exc}{where}", file=sys.stderr)
         return EXIT_USAGE
     return status
 
