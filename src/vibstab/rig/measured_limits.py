@@ -21,6 +21,7 @@ answers ``Stable = NaN``), with the lower bound ``g_checked`` -- never a guess.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -201,14 +202,7 @@ def grid_crossings(
             def g(w: float, lev: float = lev) -> float:
                 return float(fn(w)) - lev  # type: ignore[operator]
 
-            ga, gb = g(a), g(b)
-            if gb == 0.0:
-                w = b
-            elif ga * gb > 0.0:
-                w = a if abs(ga) < abs(gb) else b
-            else:
-                w = float(brentq(g, a, b, xtol=1e-15 * b, rtol=8.9e-16))
-            out.append((w, 1 if p2 > p1 else -1))
+            out.append((_bracketed_root(g, a, b), 1 if p2 > p1 else -1))
     return out
 
 
@@ -312,14 +306,7 @@ def _enclosed_crossings(
                     def g(x: float, lev: float = lev) -> float:
                         return total(x) - lev
 
-                    ga, gb = g(a), g(b)
-                    if gb == 0.0:
-                        root = b
-                    elif ga * gb > 0.0:
-                        root = a if abs(ga) < abs(gb) else b
-                    else:
-                        root = float(brentq(g, a, b, xtol=1e-15 * b, rtol=8.9e-16))
-                    out.append((root, 1 if p2 > p1 else -1))
+                    out.append((_bracketed_root(g, a, b), 1 if p2 > p1 else -1))
             split = np.flatnonzero(live & ~mono)
             if split.size:
                 left, right = w[split], w[split + 1]
@@ -330,6 +317,16 @@ def _enclosed_crossings(
         todo = nxt
         depth += 1
     return sorted(out)
+
+def _bracketed_root(g: Callable[[float], float], a: float, b: float) -> float:
+    """The root of ``g`` on ``[a, b]``; the nearer end when rounding hides the sign change."""
+    ga, gb = g(a), g(b)
+    if gb == 0.0:
+        return b
+    if ga * gb > 0.0:
+        return a if abs(ga) < abs(gb) else b
+    return float(brentq(g, a, b, xtol=1e-15 * b, rtol=8.9e-16))
+
 
 def _sweep(
     events: list[tuple[float, float, float]], cap: float
