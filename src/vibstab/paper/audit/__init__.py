@@ -1,0 +1,40 @@
+"""The audit: every quantitative claim of the paper, checked by computation.
+
+Each :class:`AuditEntry` names the claim's place in the paper (``ref``), quotes or
+paraphrases it, gives a verdict (``"holds"``, ``"holds with conditions"``, ``"does not
+hold"``) and the evidence: numbers computed here with the exact engine, and the
+conditions under which the claim is true. One module per section of the paper:
+:mod:`.section2` (ideal loops), :mod:`.section3` (phase-lead), :mod:`.section4`
+(delay), :mod:`.section5` (the rig), :mod:`.section6` (discussion, conclusions).
+"""
+
+from __future__ import annotations
+
+from ..tables import TableRow
+from . import section2, section3, section4, section5, section6
+from ._common import COND, FAILS, HOLDS, AuditEntry, Verdict
+
+
+def audit(rows: list[TableRow]) -> list[AuditEntry]:
+    """Check every claim; ``rows`` are the tables from :func:`vibstab.paper.tables.all_rows`.
+
+    Returns
+    -------
+    list of AuditEntry
+        In the paper's order.
+    """
+    return [*section2.claims(), *section3.claims(rows), *section4.claims(rows),
+            *section5.claims(), *section6.claims()]
+
+
+REQUIRED_REFS: tuple[str, ...] = (
+    "Eq. 6a", "Eq. 6b", "Eq. 8", "Eq. 10", "Table 1", "Table 2", "Table 3", "Eq. 12",
+    "Eq. 13", "Eq. 15",
+    "Eq. 16", "Eq. 17", "Eq. 18", "Eq. 19", "Fig. 2a", "Fig. 2b", "Fig. 3a", "Fig. 3b",
+    "Fig. 4", "Fig. 4 caption", "Fig. 5", "Fig. 6", "Fig. 8", "Fig. 9", "Section 6",
+    "Conclusions",
+)
+"""References that the audit must cover (issue 3)."""
+
+
+__all__ = ["COND", "FAILS", "HOLDS", "REQUIRED_REFS", "AuditEntry", "Verdict", "audit"]
