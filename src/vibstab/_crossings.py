@@ -17,19 +17,83 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import Protocol
 
 import numpy as np
 from scipy.optimize import brentq
 
+from . import _tolerances as tol
 from ._factors import Factors
+from ._types import FloatArray
+from .errors import CannotAssessError
 
 _PI = math.pi
-_RTOL = 8.9e-16
-MAX_DEPTH = 120
+MAX_DEPTH = tol.MAX_DEPTH
 
 
-def _levels(lo: float, hi: float) -> list[float]:
-    """Odd multiples of pi in the closed interval [lo, hi]."""
+class PhaseModel(Protocol):
+    """What the crossing search needs of an open loop.
+
+    :class:`~vibstab._factors.Factors` for analytic loops,
+    :class:`~vibstab._factors.Terms` for loops with measured terms.
+    """
+
+    @property
+    def roots(self) -> np.ndarray: ...
+
+    @property
+    def tau(self) -> float: ...
+
+    def phase(self, w: FloatArray) -> FloatArray: ...
+
+    def phase_offset(self, w: FloatArray, level_quarters: int) -> FloatArray: ...
+
+    def dphase(self, w: FloatArray) -> FloatArray: ...
+
+    def phase_range(
+        self, w1: float, w2: float, ph1: float, ph2: float
+    ) -> tuple[float, float]: ...
+
+    def rate_bounds(self, w1: float, w2: float) -> tuple[float, float]: ...
+
+
+class Budget:
+    """Work bound shared by every search of one computation.
+
+    Counts the intervals examined and the crossings found; past
+    :data:`~vibstab._tolerances.MAX_INTERVALS` or
+    :data:`~vibstab._tolerances.MAX_CROSSINGS` it raises
+    :class:`~vibstab.errors.CannotAssessError` naming the frequency reached.
+    """
+
+    def __init__(self, intervals: int = tol.MAX_INTERVALS,
+                 crossings: int = tol.MAX_CROSSINGS) -> None:
+        self.intervals_left = intervals
+        self.crossings_left = crossings
+        self.max_intervals = intervals
+        self.max_crossings = crossings
+
+    def interval(self, w: float) -> None:
+        """Spend one interval examined at frequency ``w``."""
+        self.intervals_left -= 1
+        if self.intervals_left < 0:
+            raise CannotAssessError(
+                f"cannot assess: the crossing search examined {self.max_intervals} "
+                f"intervals without finishing (reached Omega = {w:.6g}); the phase "
+                "of this loop varies too fast or too irregularly to be followed")
+
+    def crossing(self, w: float) -> None:
+        """Spend one crossing found at frequency ``w``."""
+        self.crossings_left -= 1
+        if self.crossings_left < 0:
+            raise CannotAssessError(
+                f"cannot assess: more than {self.max_crossings} crossings of the "
+                f"negative real axis below Omega = {w:.6g} (a delay of many natural "
+                "periods turns the phase many times); not enumerated")
+
+
+def odd_levels(lo: float, hi: float) -> list[float]:
+    """Odd multiples of pi in the closed interval ``[lo, hi]`` (``[nan]`` if not finite)."""
     if not (math.isfinite(lo) and math.isfinite(hi)):
         return [math.nan]
     m0 = math.ceil((lo / _PI - 1.0) / 2.0)
@@ -37,7 +101,22 @@ def _levels(lo: float, hi: float) -> list[float]:
     return [(2 * m + 1) * _PI for m in range(m0, m1 + 1)]
 
 
-def _phase1(f: Factors, w: float) -> float:
+_levels = odd_levels
+
+
+def levels_crossed(p1: float, p2: float) -> list[float]:
+    """Odd multiples of pi crossed going from phase ``p1`` to ``p2``.
+
+    Half-open towards the start: a level equal to ``p1`` belongs to the previous
+    interval, one equal to ``p2`` to this one, so that consecutive intervals count
+    each crossing once.
+    """
+    inc = p2 >= p1
+    return [lev for lev in odd_levels(min(p1, p2), max(p1, p2))
+            if ((p1 < lev <= p2) if inc else (p2 <= lev < p1))]
+
+
+def _phase1(f: PhaseModel, w: float) -> float:
     return float(f.phase(np.array([w]))[0])
 
 
@@ -46,16 +125,22 @@ def _quarters(level: float) -> int:
     return 2 * round(level / _PI)
 
 
-def offset(f: Factors, w: float, level: float) -> float:
+def nearest_level(phase: float) -> float:
+    """The odd multiple of pi nearest ``phase``."""
+    return (2 * round((phase / _PI - 1.0) / 2.0) + 1) * _PI
+
+
+def offset(f: PhaseModel, w: float, level: float) -> float:
     """``phase(w) - level`` without cancellation."""
     return float(f.phase_offset(np.array([w]), _quarters(level))[0])
 
 
-def _refine(f: Factors, w1: float, w2: float, level: float) -> float | None:
-    """The root of ``phase(w) = level`` bracketed by ``[w1, w2]``.
+def bracketed_root(f: PhaseModel, w1: float, w2: float, level: float) -> float | None:
+    """The root of ``phase(w) = level`` bracketed by ``[w1, w2]`` (the one root finder).
 
     None if the sign change is a jump of the phase by pi, not a crossing: at a zero of
-    ``L0`` on the imaginary axis (a notch) the locus passes through the origin.
+    ``L0`` on the imaginary axis (a notch) the locus passes through the origin. When
+    rounding hides the sign change that the enclosure proved, the nearer end is taken.
     """
     g1 = offset(f, w1, level)
     g2 = offset(f, w2, level)
@@ -66,60 +151,104 @@ def _refine(f: Factors, w1: float, w2: float, level: float) -> float | None:
     if g1 * g2 > 0.0:
         # the enclosure said there is a crossing but rounding hides the sign change
         return w1 if abs(g1) < abs(g2) else w2
-    root = float(
-        brentq(lambda w: offset(f, w, level), w1, w2, xtol=1e-300, rtol=_RTOL, maxiter=500)
-    )
+    if not (math.isfinite(g1) and math.isfinite(g2)):
+        return None
+    root = float(brentq(lambda w: offset(f, w, level), w1, w2, xtol=1e-300,
+                        rtol=tol.BRENT_RTOL, maxiter=tol.BRENT_MAXITER))
     rate = abs(float(f.dphase(np.array([root]))[0]))
     # at a true crossing the offset left is a few ulps of the frequency times the rate
-    return root if abs(offset(f, root, level)) <= 1e-9 * max(rate, 1.0) * root else None
+    ok = abs(offset(f, root, level)) <= tol.NOTCH_RTOL * max(rate, 1.0) * root
+    return root if ok else None
 
 
-def _search(f: Factors, w1: float, w2: float, out: list[float]) -> None:
-    """Append to ``out`` every crossing in the half-open interval ``(w1, w2]``."""
+_refine = bracketed_root
+
+
+def search(
+    f: PhaseModel,
+    w1: float,
+    w2: float,
+    out: list[float],
+    directions: list[int] | None = None,
+    budget: Budget | None = None,
+) -> None:
+    """Append to ``out`` every crossing in the half-open interval ``(w1, w2]``.
+
+    The one subdivision of the engine. An interval is discarded when its phase
+    enclosure holds no odd multiple of pi; roots are taken by :func:`bracketed_root`
+    where the phase rate is provably of one sign (so each level crossed is crossed
+    once), or at the depth bound :data:`MAX_DEPTH` or the floating-point width
+    bound, where the end values decide. ``directions`` (if given) receives +1 or -1
+    for each root: whether the phase increases through it. ``budget`` bounds the
+    work (see :class:`Budget`).
+    """
     stack = [(w1, w2, _phase1(f, w1), _phase1(f, w2), 0)]
     while stack:
         a, b, pa, pb, depth = stack.pop()
+        if budget is not None:
+            budget.interval(b)
         lo, hi = f.phase_range(a, b, pa, pb)
-        levels = _levels(lo, hi)
+        levels = odd_levels(lo, hi)
         if not levels:
             continue
         rlo, rhi = f.rate_bounds(a, b)
-        if rlo > 0.0 or rhi < 0.0 or depth >= MAX_DEPTH or b - a <= 4e-16 * b:
-            inc = pb >= pa
-            for lev in levels:
-                hit = (pa < lev <= pb) if inc else (pb <= lev < pa)
-                root = _refine(f, a, b, lev) if hit else None
-                if root is not None:
-                    out.append(root)
+        if (rlo > 0.0 or rhi < 0.0 or depth >= MAX_DEPTH
+                or b - a <= tol.MIN_WIDTH_RTOL * b):
+            for lev in levels_crossed(pa, pb):
+                root = bracketed_root(f, a, b, lev)
+                if root is None:
+                    continue
+                if budget is not None:
+                    budget.crossing(root)
+                out.append(root)
+                if directions is not None:
+                    directions.append(1 if pb >= pa else -1)
             continue
-        m = math.sqrt(a * b) if a > 0.0 and b > 4.0 * a else 0.5 * (a + b)
+        m = math.sqrt(a) * math.sqrt(b) if a > 0.0 and b > 4.0 * a else 0.5 * a + 0.5 * b
         pm = _phase1(f, m)
         stack.append((m, b, pm, pb, depth + 1))
         stack.append((a, m, pa, pm, depth + 1))
 
 
-def initial_grid(f: Factors, w_lo: float, w_hi: float, per_decade: int = 4) -> np.ndarray:
+_search = search
+
+
+def initial_grid(f: PhaseModel, w_lo: float, w_hi: float, per_decade: int = 4) -> FloatArray:
     """Log-spaced points on ``[w_lo, w_hi]`` plus each root's imaginary part."""
-    n = max(2, int(per_decade * math.log10(w_hi / w_lo)) + 1)
+    decades = math.log10(w_hi) - math.log10(w_lo)
+    n = max(2, min(int(per_decade * decades) + 1, 100_000))
     pts = np.geomspace(w_lo, w_hi, n)
     b = np.abs(f.roots.imag)
     b = b[(b > w_lo) & (b < w_hi)]
-    return np.unique(np.concatenate([pts, b]))
+    return np.asarray(np.unique(np.concatenate([pts, b])))
 
 
-def bracketed_crossings(f: Factors, w_lo: float, w_hi: float) -> list[float]:
-    """Every crossing on ``(w_lo, w_hi]``, by rigorous subdivision."""
-    grid = initial_grid(f, w_lo, w_hi)
+def grid_search(
+    f: PhaseModel,
+    grid: FloatArray,
+    directions: list[int] | None = None,
+    budget: Budget | None = None,
+) -> list[float]:
+    """Every crossing on ``(grid[0], grid[-1]]``, searching each grid interval."""
     out: list[float] = []
     for a, b in itertools.pairwise(grid):
-        _search(f, float(a), float(b), out)
+        search(f, float(a), float(b), out, directions, budget)
     return out
 
 
-def low_tail_crossings(f: Factors, w_lo: float) -> list[float]:
+def bracketed_crossings(
+    f: PhaseModel, w_lo: float, w_hi: float, budget: Budget | None = None
+) -> list[float]:
+    """Every crossing on ``(w_lo, w_hi]``, by rigorous subdivision."""
+    return grid_search(f, initial_grid(f, w_lo, w_hi), None, budget)
+
+
+def low_tail_crossings(
+    f: PhaseModel, w_lo: float, budget: Budget | None = None
+) -> list[float]:
     """Every crossing on ``(0, w_lo]``; uses the exact limit of the phase at 0."""
     out: list[float] = []
-    _search(f, 0.0, w_lo, out)
+    search(f, 0.0, w_lo, out, None, budget)
     return [w for w in out if w > 0.0]
 
 
@@ -142,9 +271,8 @@ def polynomial_crossings(f: Factors) -> list[float]:
     if coeffs.size < 2:
         return []
     roots = np.roots(coeffs)
-    cand = sorted(
-        float(r.real) for r in roots if r.real > 0.0 and abs(r.imag) <= 1e-6 * abs(r)
-    )
+    cand = sorted(float(r.real) for r in roots
+                  if r.real > 0.0 and abs(r.imag) <= tol.REAL_ROOT_RTOL * abs(r))
     out: list[float] = []
     for w in cand:
         ph = _phase1(f, w)
@@ -153,7 +281,7 @@ def polynomial_crossings(f: Factors) -> list[float]:
         if abs(ph - level) > 0.5 * _PI:
             continue  # a crossing of the positive real axis
         root = _polish(f, w, level)
-        if root is not None and not any(abs(root - r) <= 1e-12 * r for r in out):
+        if root is not None and not any(abs(root - r) <= tol.SAME_ROOT_RTOL * r for r in out):
             out.append(root)
     return sorted(out)
 
@@ -163,13 +291,13 @@ def _polish(f: Factors, w: float, level: float) -> float | None:
     g0 = offset(f, w, level)
     if g0 == 0.0:
         return w
-    delta = 1e-10
-    while delta < 0.5:
+    delta = tol.POLISH_START
+    while delta < tol.POLISH_STOP:
         a, b = w / (1.0 + delta), w * (1.0 + delta)
         ga, gb = offset(f, a, level), offset(f, b, level)
         if ga * g0 <= 0.0:
-            return _refine(f, a, w, level)
+            return bracketed_root(f, a, w, level)
         if gb * g0 <= 0.0:
-            return _refine(f, w, b, level)
+            return bracketed_root(f, w, b, level)
         delta *= 10.0
     return None

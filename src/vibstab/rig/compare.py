@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -11,7 +10,8 @@ from .._types import ComplexArray, FloatArray
 from ..errors import ParameterError
 from ..loop import Loop
 from .csvfile import FrequencyResponse
-from .measured_limits import _sweep, grid_crossings
+from .measured import Measured
+from .measured_limits import measured_limits
 
 
 @dataclass(frozen=True, eq=False)
@@ -27,8 +27,10 @@ class OpenLoopComparison:
     rms_relative_difference : float
         rms of ``|L_model / L_measured - 1|`` over the measured frequencies.
     measured_max_gain_si : float or None
-        The max gain the measured locus implies, ``gain_si`` over ``|L|`` at its
-        first destabilising crossing of the negative real axis (within the data).
+        The max gain the measured locus implies, from
+        :func:`~vibstab.rig.measured_limits` on the measured response (the model's
+        analytic part times the measured ratio): None when a crossing outside the
+        measured range could act below it (cannot assess from these data).
     model_max_gain_si : float or None
         The model's max gain, for comparison (set by the caller).
     """
@@ -72,7 +74,7 @@ def compare_open_loop(
     l0 = loop.l0(f / fn)
     ok = np.isfinite(l0)
     if np.count_nonzero(ok) < 2:
-        raise ParameterError("--measured-open-loop", response.source,
+        raise ParameterError("response", response.source,
                              "a response overlapping the model's frequency range")
     f, lm, l0 = f[ok], lm[ok], l0[ok]
     w2 = 1.0 / np.abs(lm) ** 2
@@ -83,14 +85,7 @@ def compare_open_loop(
         g = loop.gain_from_si(gain_si)
     model = g * l0
     rms = float(np.sqrt(np.mean(np.abs(model / lm - 1.0) ** 2)))
-    ph = np.unwrap(np.angle(lm))
-    logf = np.log(f)
-    found = grid_crossings(f, ph, lambda x: float(np.interp(math.log(x), logf, ph)))
-    events = []
-    for w, d in found:
-        mag = math.exp(float(np.interp(math.log(w), logf, np.log(np.abs(lm)))))
-        events.append((1.0 / mag, 2.0 * d, w))
-    _, factor, _ = _sweep(events, math.inf)
+    measured_max = _measured_max_gain(loop, f / fn, lm / g, response.source)
     g_si = loop.gain_to_si(g)
     fd = np.geomspace(f[0], f[-1], 2000)
     if loop.plant.zeta < 1.0:
@@ -99,10 +94,29 @@ def compare_open_loop(
     dense = g * loop.l0(fd / fn)
     return OpenLoopComparison(
         gain_si=g_si, gain_fitted=fitted, rms_relative_difference=rms,
-        measured_max_gain_si=None if factor is None else g_si * factor,
+        measured_max_gain_si=None if measured_max is None else loop.gain_to_si(measured_max),
         source=response.source, frequency_hz=f, measured=lm, model=model, loop=loop,
         dense_hz=fd, dense_model=np.asarray(dense),
     )
+
+
+def _measured_max_gain(loop: Loop, Omega: FloatArray, l0_measured: ComplexArray,
+                       source: str) -> float | None:
+    """Max normalised gain of the measured ``L0``, or None if the data cannot decide.
+
+    The measured ``L0`` is written as the model's analytic part ``A`` times the
+    measured ratio ``L0_measured / A`` (a :class:`~vibstab.rig.Measured` block), and
+    :func:`~vibstab.rig.measured_limits` decides it: in-range crossings by the engine's
+    search, and outside the range the bound ``sup |A| max |ratio|``.
+    """
+    analytic = tuple(b for b in loop.chain if b.is_analytic)
+    a_loop = Loop(loop.plant, loop.feedback, analytic)
+    ratio = l0_measured / a_loop.l0(Omega)
+    keep = np.isfinite(ratio) & (ratio != 0.0)
+    if np.count_nonzero(keep) < 2:
+        return None
+    block = Measured(Omega[keep], ratio[keep], source)
+    return measured_limits(Loop(loop.plant, loop.feedback, (*analytic, block))).max_gain
 
 
 __all__ = ["OpenLoopComparison", "compare_open_loop"]

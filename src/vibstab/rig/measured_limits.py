@@ -21,21 +21,19 @@ answers ``Stable = NaN``), with the lower bound ``g_checked`` -- never a guess.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
-from .._factors import Factors
-from .._types import FloatArray
+from .. import _crossings as cx
+from .. import _tolerances as tol
+from .._factors import Factors, SampledTerm, Terms
 from ..blocks import Block
 from ..errors import CannotAssessError, ModelError
-from ..limits import Crossing, SIResult, StabilityLimits, stability_limits, sweep_winding
+from ..limits import Crossing, Event, SIResult, StabilityLimits, stability_limits, sweep_winding
 from ..loop import Loop
 from .measured import Measured
 
-_PI = math.pi
 POINTS_PER_DECADE = 20
 """Points per decade of the initial partition (added to the measured samples)."""
 
@@ -103,6 +101,16 @@ class MeasuredLimits(SIResult):
             return None
         return any(lo < gain < hi for lo, hi in self.stable_gain_intervals)
 
+    def encirclements(self, gain: float) -> int | None:
+        """Clockwise encirclements of ``-1`` by ``g L0`` (None when the data cannot tell).
+
+        Counted from the in-range crossings below ``gain`` (twice each: the mirrored
+        half of the contour), exact for ``gain < gain_checked_up_to``.
+        """
+        if gain >= self.gain_checked_up_to:
+            return None
+        return -sum(2 * c.direction for c in self.crossings if c.gain < gain)
+
     def gain_margin(self, gain: float) -> float | None:
         """Factor by which ``gain`` can grow before instability (None: cannot tell)."""
         for lo, hi in self.stable_gain_intervals:
@@ -144,7 +152,7 @@ def sup_magnitude(f: Factors, a: float, b: float) -> float:
     if crit.degree() >= 1:
         for r in np.asarray(crit.roots(), dtype=complex):
             x = float(r.real)
-            if abs(r.imag) <= 1e-6 * max(abs(r), 1e-300) and a <= x <= b and x > 0.0:
+            if abs(r.imag) <= tol.REAL_ROOT_RTOL * max(abs(r), 1e-300) and a <= x <= b and x > 0.0:
                 cand.append(x)
     hi_end = b if math.isfinite(b) else max(1e6 * max(a, 1.0), 1e6 * float(np.max(f.scales(),
                                                                                   initial=1.0)))
@@ -155,185 +163,37 @@ def sup_magnitude(f: Factors, a: float, b: float) -> float:
         vals.append(abs(f.value_at_zero()))
     if math.isinf(b):
         vals.append(f.magnitude_at_infinity())
-    return max(vals) * (1.0 + 1e-9)
+    return max(vals) * (1.0 + tol.SUP_MAGNITUDE_PAD)
 
 
-def _odd_levels(p1: float, p2: float) -> list[float]:
-    """Odd multiples of pi crossed going from ``p1`` to ``p2`` (half-open, as the core)."""
-    lo, hi = min(p1, p2), max(p1, p2)
-    m0 = math.ceil((lo / _PI - 1.0) / 2.0)
-    m1 = math.floor((hi / _PI - 1.0) / 2.0)
-    out = []
-    for m in range(m0, m1 + 1):
-        lev = (2 * m + 1) * _PI
-        if (p1 < lev <= p2) or (p2 <= lev < p1):
-            out.append(lev)
-    return out
+def measured_terms(f: Factors, measured: list[Measured]) -> Terms:
+    """The loop as the engine's :class:`~vibstab._factors.Terms`: ``A`` times the data.
 
-
-def grid_crossings(
-    grid: FloatArray,
-    phase: FloatArray,
-    phase_fn: object,
-) -> list[tuple[float, int]]:
-    """Crossings of odd multiples of pi by a phase sampled on ``grid``.
-
-    Parameters
-    ----------
-    grid : numpy.ndarray
-        Increasing frequencies.
-    phase : numpy.ndarray
-        Unwrapped phase at ``grid``.
-    phase_fn : callable
-        ``phase_fn(w) -> float``, the interpolated phase, for refinement.
-
-    Returns
-    -------
-    list of (float, int)
-        Frequency (refined by Brent's method) and direction (+1 phase increasing).
+    Each measured block becomes a :class:`~vibstab._factors.SampledTerm` with the same
+    interpolation as :class:`Measured` (linear in ``ln Omega`` between samples).
     """
-    fn = phase_fn
-    out: list[tuple[float, int]] = []
-    for i in range(grid.size - 1):
-        p1, p2 = float(phase[i]), float(phase[i + 1])
-        for lev in _odd_levels(p1, p2):
-            a, b = float(grid[i]), float(grid[i + 1])
-
-            def g(w: float, lev: float = lev) -> float:
-                return float(fn(w)) - lev  # type: ignore[operator]
-
-            out.append((_bracketed_root(g, a, b), 1 if p2 > p1 else -1))
-    return out
+    sampled = tuple(SampledTerm.from_samples(m.Omega, m.phase(m.Omega), m.logmag(m.Omega))
+                    for m in measured)
+    return Terms(f, sampled)
 
 
-MAX_DEPTH = 60
-
-
-def _factor_tables(f: Factors, w: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Per-factor continuous angles at ``w``, their signed direction, and their roots' parts.
-
-    Each factor ``(j w - r)^(+-1)`` has a monotone continuous angle on ``w >= 0``:
-    ``atan2(w - Im r, -Re r)`` for ``Re r < 0`` (increasing), ``pi - atan2(w - Im r, Re r)``
-    for ``Re r > 0`` (decreasing), constant for ``Re r = 0``.
-    """
-    roots = f.roots
-    sign = f.signs
-    a = roots.real[:, None]
-    b = roots.imag[:, None]
-    x = w[None, :] - b
-    ang = np.where(a < 0.0, np.arctan2(x, -a), np.where(a > 0.0, math.pi - np.arctan2(x, a),
-                                                        0.5 * math.pi))
-    direction = sign * np.where(a[:, 0] < 0.0, 1.0, np.where(a[:, 0] > 0.0, -1.0, 0.0))
-    return np.asarray(ang), np.asarray(direction), np.stack([roots.real, roots.imag])
-
-
-def _interval_bounds(
-    f: Factors, w: FloatArray, ph_a: FloatArray, ph_m: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Vectorised exact enclosures of the total phase and its rate on each ``[w_i, w_i+1]``."""
-    ang, direction, (re, im) = _factor_tables(f, w)
-    inc = np.abs(np.diff(ang, axis=1)) if ang.size else np.zeros((0, w.size - 1))
-    up = np.sum(inc[direction > 0], axis=0) if inc.size else np.zeros(w.size - 1)
-    down = np.sum(inc[direction < 0], axis=0) if inc.size else np.zeros(w.size - 1)
-    down = down + 2.0 * math.pi * f.tau * np.diff(w)
-    pa, pb = ph_a[:-1], ph_a[1:]
-    lo_a = np.maximum(pa - down, pb - up)
-    hi_a = np.minimum(pa + up, pb + down)
-    ma, mb = ph_m[:-1], ph_m[1:]
-    pad = 1e-9 * (1.0 + np.abs(pa) + np.abs(ma))
-    lo = lo_a + np.minimum(ma, mb) - pad
-    hi = hi_a + np.maximum(ma, mb) + pad
-    w1, w2 = w[:-1][None, :], w[1:][None, :]
-    a = re[:, None]
-    b = im[:, None]
-    near = np.clip(b, w1, w2)
-    far = np.where(np.abs(w1 - b) > np.abs(w2 - b), w1, w2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        big = np.where(a == 0.0, 0.0, np.abs(a) / ((near - b) ** 2 + a * a))
-        small = np.where(a == 0.0, 0.0, np.abs(a) / ((far - b) ** 2 + a * a))
-    d = direction[:, None]
-    r_lo = np.sum(np.where(d > 0, small, np.where(d < 0, -big, 0.0)), axis=0)
-    r_hi = np.sum(np.where(d > 0, big, np.where(d < 0, -small, 0.0)), axis=0)
-    r_lo = r_lo - 2.0 * math.pi * f.tau
-    r_hi = r_hi - 2.0 * math.pi * f.tau
-    slope = (mb - ma) / np.log(w[1:] / w[:-1])  # d(phase of M)/d ln w, constant per interval
-    m1, m2 = slope / w[:-1], slope / w[1:]
-    return lo, hi, r_lo + np.minimum(m1, m2), r_hi + np.maximum(m1, m2)
-
-
-def _enclosed_crossings(
-    f: Factors, measured: list[Measured], grid: FloatArray
+def in_range_crossings(
+    terms: Terms, lo: float, hi: float, points_per_decade: int = POINTS_PER_DECADE
 ) -> list[tuple[float, int]]:
-    """Every crossing of an odd multiple of pi by ``angle A + sum angle M_i`` on ``grid``.
+    """Every crossing of the interpolated locus on ``[lo, hi]``, with its direction.
 
-    Between consecutive points of ``grid`` (which holds every sample) each measured
-    phase is linear in ``ln w``, so its range and its rate are known exactly; the
-    analytic part's factors each have a monotone angle, which gives exact enclosures
-    of its phase and phase rate. An interval is discarded only when the enclosure of
-    the total phase holds no odd multiple of pi, and roots are taken only where the
-    total phase is provably monotone (else it is bisected), so no crossing of the
+    The engine's one subdivision (:func:`vibstab._crossings.search`) on the union of a
+    log grid, every sample and each analytic root's imaginary part: no crossing of the
     interpolated locus is missed, however fast a delay turns the phase.
     """
-
-    def m_phase(w: FloatArray) -> FloatArray:
-        out = np.zeros(w.shape)
-        for m in measured:
-            out = out + m.phase(w)
-        return np.asarray(out)
-
-    def total(w: float) -> float:
-        x = np.array([w])
-        return float(f.phase(x)[0] + m_phase(x)[0])
-
-    out: list[tuple[float, int]] = []
-    todo = [grid]
-    depth = 0
-    while todo and depth <= MAX_DEPTH:
-        nxt: list[FloatArray] = []
-        for w in todo:
-            ph_a = f.phase(w)
-            ph_m = m_phase(w)
-            lo, hi, r_lo, r_hi = _interval_bounds(f, w, ph_a, ph_m)
-            m0 = np.ceil((lo / _PI - 1.0) / 2.0)
-            m1 = np.floor((hi / _PI - 1.0) / 2.0)
-            live = m1 >= m0
-            mono = (r_lo > 0.0) | (r_hi < 0.0) | (depth == MAX_DEPTH)
-            p = ph_a + ph_m
-            for i in np.flatnonzero(live & mono):
-                a, b = float(w[i]), float(w[i + 1])
-                p1, p2 = float(p[i]), float(p[i + 1])
-                for lev in _odd_levels(p1, p2):
-                    def g(x: float, lev: float = lev) -> float:
-                        return total(x) - lev
-
-                    out.append((_bracketed_root(g, a, b), 1 if p2 > p1 else -1))
-            split = np.flatnonzero(live & ~mono)
-            if split.size:
-                left, right = w[split], w[split + 1]
-                mid = np.sqrt(left * right)
-                ok = (right - left) > 1e-13 * right
-                pieces = np.stack([left, mid, right], axis=1)[ok]
-                nxt.extend(pieces)
-        todo = nxt
-        depth += 1
-    return sorted(out)
-
-def _bracketed_root(g: Callable[[float], float], a: float, b: float) -> float:
-    """The root of ``g`` on ``[a, b]``; the nearer end when rounding hides the sign change."""
-    ga, gb = g(a), g(b)
-    if gb == 0.0:
-        return b
-    if ga * gb > 0.0:
-        return a if abs(ga) < abs(gb) else b
-    return float(brentq(g, a, b, xtol=1e-15 * b, rtol=8.9e-16))
-
-
-def _sweep(
-    events: list[tuple[float, float, float]], cap: float
-) -> tuple[tuple[tuple[float, float], ...], float | None, float | None]:
-    """Stable intervals below ``cap``, max gain and its frequency, from (gain, weight, w)."""
-    intervals, max_gain, crit = sweep_winding(events, cap)
-    return tuple((lo, cap if hi is None else hi) for lo, hi in intervals), max_gain, crit
+    n = max(2, int(points_per_decade * math.log10(hi / lo)) + 1)
+    parts = [np.geomspace(lo, hi, n), np.abs(terms.roots.imag)]
+    parts += [np.exp(s.log_w) for s in terms.sampled]
+    grid = np.unique(np.concatenate(parts))
+    grid = grid[(grid >= lo) & (grid <= hi)]
+    directions: list[int] = []
+    found = cx.grid_search(terms, grid, directions, cx.Budget())
+    return sorted(zip(found, directions, strict=True))
 
 
 def measured_limits(
@@ -389,30 +249,11 @@ def measured_limits(
     hi = min(m.omega_max for m in measured)
     if not lo < hi:
         raise ModelError("the measured blocks' frequency ranges do not overlap")
-    n = max(2, int(points_per_decade * math.log10(hi / lo)) + 1)
-    parts = [np.geomspace(lo, hi, n)] + [m.Omega for m in measured]
-    b_im = np.abs(f.roots.imag)
-    parts.append(b_im)
-    grid = np.unique(np.concatenate(parts))
-    grid = grid[(grid >= lo) & (grid <= hi)]
-
-    def phase(w: FloatArray) -> FloatArray:
-        out = f.phase(w)
-        for m in measured:
-            out = out + m.phase(w)
-        return np.asarray(out)
-
-    def logmag(w: FloatArray) -> FloatArray:
-        out = f.logmag(w)
-        for m in measured:
-            out = out + m.logmag(w)
-        return np.asarray(out)
-
-    found = _enclosed_crossings(f, measured, grid)
+    terms = measured_terms(f, measured)
     crossings: list[Crossing] = []
-    events: list[tuple[float, float, float]] = []
-    for w, d in found:
-        mag = float(np.exp(logmag(np.array([w]))[0]))
+    events: list[Event] = []
+    for w, d in in_range_crossings(terms, lo, hi, points_per_decade):
+        mag = float(np.exp(terms.logmag(np.array([w]))[0]))
         crossings.append(Crossing(frequency=w, real=-mag, direction=d))
         events.append((1.0 / mag, 2.0 * d, w))
     m_out = (float(np.prod([m.bound_outside for m in measured]))
@@ -421,7 +262,8 @@ def measured_limits(
     b_high = sup_magnitude(f, hi, math.inf) * m_out
     bound = max(b_low, b_high)
     cap = math.inf if bound == 0.0 else 1.0 / bound
-    intervals, max_gain, crit = _sweep(events, cap)
+    open_intervals, max_gain, crit = sweep_winding(events, cap)
+    intervals = tuple((a, cap if b is None else b) for a, b in open_intervals)
     fn = loop.plant.natural_frequency_hz if loop.plant.is_physical else None
 
     def where(w: float) -> str:
@@ -472,5 +314,5 @@ def loop_limits(loop: Loop, **kw: object) -> StabilityLimits | MeasuredLimits:
     return measured_limits(loop, **kw)  # type: ignore[arg-type]
 
 
-__all__ = ["MeasuredLimits", "grid_crossings", "loop_limits", "measured_limits",
-           "sup_magnitude"]
+__all__ = ["MeasuredLimits", "in_range_crossings", "loop_limits", "measured_limits",
+           "measured_terms", "sup_magnitude"]
