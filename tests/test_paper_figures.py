@@ -153,8 +153,8 @@ def test_rig_parameters_and_fig8_crossings():
         assert p["zeta"] == pytest.approx(zeta, rel=1e-14)
         assert p["natural_frequency_hz"] == pytest.approx(fn, rel=1e-14)
         assert any("power amplifier" in a for a in f.assumptions)
-        # hand-built chain: charge amp HP(cut), integrators HP(cut) (assumed), power amp HP(0.5)
-        corners = [cut] + [cut] * {"acceleration": 0, "velocity": 1, "displacement": 2}[fb] + [0.5]
+        # hand-built chain: charge amp HP(cut), integrators HP(cut) (assumed), power amp HP(0.3)
+        corners = [cut] + [cut] * {"acceleration": 0, "velocity": 1, "displacement": 2}[fb] + [0.3]
         wc = p["critical frequency (Hz)"] / fn
         P = 1j * wc
         L = {"acceleration": P * P, "velocity": 2 * P, "displacement": 1.0}[fb]
@@ -176,7 +176,7 @@ def test_fig9_mobility_is_dimensional_eq_1():
         W = ctl.x / fn
         P = 1j * W
         L = 2 * P / (P * P + 2 * p["zeta"] * P + 1)
-        for fc in (cut, cut, 0.5):
+        for fc in (cut, cut, 0.3):
             a = fn / fc
             L = L * (a * P / (1 + a * P))
         G = 2j * p["zeta"] * W / (1 - W**2 + 2j * p["zeta"] * W)

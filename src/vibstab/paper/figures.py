@@ -18,31 +18,18 @@ from typing import Any, Literal
 import numpy as np
 
 from .._types import GAIN_UNITS, QUANTITIES, FloatArray, Quantity
-from ..blocks import Block, HighPass, LeakyIntegrator
+from ..grids import frequency_grid
 from ..limits import stability_limits
 from ..loop import Loop, make_loop
 from ..plant import Plant
-from ..plot import frequency_grid
 from ..response import Weighting, mean_square
+from . import section5
 
 ZETA = 0.05
 FRACTION = 0.999
 """Figs 4 to 6 use 99.9 % of each maximum gain (Section 3)."""
 STYLE: dict[str, str] = {"acceleration": "--", "velocity": "-.", "displacement": ":"}
 """Line styles of Fig. 2a (no control: solid)."""
-
-RIG_MASS_KG = 2.9
-RIG_STIFFNESS_N_PER_M = 2 * 2400.0
-RIG_DAMPING_NS_PER_M = 2 * 18.0
-RIG_POWER_AMP_HIGHPASS_HZ = 0.5
-"""Assumed: the paper fits first-order models to the power amplifiers but gives no corner."""
-RIG_INTEGRATOR_CORNER_HZ: float | None = None
-"""Assumed: the charge amplifier's leaky integrator(s) have the amplifier's cut-off as
-their corner (its lower-frequency-limit setting acts on the whole amplifier); None means
-"equal to the cut-off". The paper does not say."""
-RIG_FRACTION = 0.999
-"""Assumed for Fig. 9: 'the gain just before the system becomes unstable'."""
-
 
 @dataclass(frozen=True)
 class Curve:
@@ -319,51 +306,17 @@ def fig6(zeta: float = ZETA, tau: float = TAU) -> list[FigureData]:
 # --- Section 5: the rig, Figs 8 and 9 ---------------------------------------------
 
 
-def rig_plant() -> Plant:
-    """The Section 5 rig: 2.9 kg on two mounts of 2.4 kN/m and 18 N s/m each."""
-    return Plant.physical(RIG_MASS_KG, RIG_STIFFNESS_N_PER_M, RIG_DAMPING_NS_PER_M)
-
-
-def rig_loop(
-    feedback: Quantity, cutoff_hz: float, *,
-    power_amp_hz: float = RIG_POWER_AMP_HIGHPASS_HZ,
-    integrator_hz: float | None = RIG_INTEGRATOR_CORNER_HZ,
-) -> Loop:
-    """Build the rig's loop from the accelerometer to the shaker.
-
-    Charge amplifier (high-pass ``cutoff_hz``), one leaky integrator per integration
-    (velocity, displacement) of corner ``integrator_hz`` (the cut-off if None), power
-    amplifier (high-pass ``power_amp_hz``).
-    """
-    plant = rig_plant()
-    fn = plant.natural_frequency_hz
-    if integrator_hz is None:
-        integrator_hz = cutoff_hz
-    chain: list[Block] = [HighPass.from_corner_hz(cutoff_hz, fn)]
-    for _ in range(QUANTITIES.index(feedback)):
-        chain.append(LeakyIntegrator(fn / integrator_hz))
-    chain.append(HighPass.from_corner_hz(power_amp_hz, fn))
-    return Loop.from_sensor(plant, "acceleration", chain)
+def rig_loop(feedback: Quantity, cutoff_hz: float, **kw: Any) -> Loop:
+    """The Section 5 rig's loop: :func:`vibstab.paper.section5.rig_loop`."""
+    return section5.rig_loop(feedback, cutoff_hz, **kw)
 
 
 FIG8: tuple[tuple[str, Quantity, float], ...] = (
-    ("a", "acceleration", 0.2), ("b", "velocity", 1.0), ("c", "velocity", 10.0),
-    ("d", "displacement", 1.0),
+    ("a", "acceleration", section5.CUTOFFS_HZ["fig8a"].value),
+    ("b", "velocity", section5.CUTOFFS_HZ["fig8b"].value),
+    ("c", "velocity", section5.CUTOFFS_HZ["fig8c"].value),
+    ("d", "displacement", section5.CUTOFFS_HZ["fig8d"].value),
 )
-RIG_ASSUMPTIONS = (
-    f"power amplifier: first-order high-pass at {RIG_POWER_AMP_HIGHPASS_HZ:g} Hz (not given)",
-    "integrator(s): leaky, corner equal to the charge amplifier's cut-off (not given)",
-)
-
-
-def _rig_parameters(loop: Loop, cutoff: float) -> dict[str, Any]:
-    pl = loop.plant
-    return {"mass_kg": RIG_MASS_KG, "stiffness_n_per_m": RIG_STIFFNESS_N_PER_M,
-            "damping_ns_per_m": RIG_DAMPING_NS_PER_M, "zeta": pl.zeta,
-            "natural_frequency_hz": pl.natural_frequency_hz, "charge_amp_cutoff_hz": cutoff,
-            "power_amp_highpass_hz": RIG_POWER_AMP_HIGHPASS_HZ,
-            "integrator_corner_hz": cutoff if RIG_INTEGRATOR_CORNER_HZ is None
-            else RIG_INTEGRATOR_CORNER_HZ}
 
 
 def fig8() -> list[FigureData]:
@@ -378,14 +331,14 @@ def fig8() -> list[FigureData]:
         lim = stability_limits(loop)
         W = frequency_grid(loop, (), lo=1e-4, hi=1e3)
         curve = _nyquist_curve(loop, 1.0, f"simulation, {loop.gain_unit} = 1", "-", W)
-        params = _rig_parameters(loop, cutoff)
+        params: dict[str, Any] = dict(section5.loop_parameters(fb, cutoff))
         params.update({"gain": 1.0, "gain_unit": loop.gain_unit, "exact max gain": lim.max_gain,
                        "exact max gain (SI)": lim.max_gain_si, "si_unit": loop.si_unit,
                        "critical frequency (Hz)": lim.critical_frequency_hz})
         out.append(FigureData(
             f"fig8{letter}", f"Fig. 8{letter}: {fb} feedback, {cutoff:g} Hz cut-off (simulation)",
             (Panel(f"{fb}, {cutoff:g} Hz cut-off", "nyquist", "Real", "Imaginary", (curve,)),),
-            params, (*RIG_ASSUMPTIONS, "plotted at unit normalised gain (L0)"),
+            params, (*section5.assumptions(fb), "plotted at unit normalised gain (L0)"),
         ))
     return out
 
@@ -393,11 +346,12 @@ def fig8() -> list[FigureData]:
 def fig9() -> list[FigureData]:
     """Figs 9a-b (simulation): the rig's mobility with velocity feedback, 1 and 10 Hz."""
     out = []
-    for letter, cutoff in (("a", 1.0), ("b", 10.0)):
+    for letter in "ab":
+        cutoff = section5.CUTOFFS_HZ[f"fig9{letter}"].value
         loop = rig_loop("velocity", cutoff)
         lim = stability_limits(loop)
         assert lim.max_gain is not None
-        g = RIG_FRACTION * lim.max_gain
+        g = section5.FIG9_FRACTION.value * lim.max_gain
         pl = loop.plant
         fn = pl.natural_frequency_hz
         W = frequency_grid(loop, (g,), lo=0.1 / fn, hi=1000.0 / fn, n=2500)
@@ -409,7 +363,7 @@ def fig9() -> list[FigureData]:
             Curve(f"with control, {loop.gain_to_si(g):.4g} N s/m", W * fn,
                   _db(loop.closed_loop_mobility(W, g) / c), "-"),
         )
-        params = _rig_parameters(loop, cutoff)
+        params: dict[str, Any] = dict(section5.loop_parameters("velocity", cutoff))
         params.update({"gain_unit": loop.gain_unit, "gain": g, "gain (N s/m)": loop.gain_to_si(g),
                        "exact max gain": lim.max_gain, "exact max gain (N s/m)": lim.max_gain_si,
                        "critical frequency (Hz)": lim.critical_frequency_hz})
@@ -418,7 +372,7 @@ def fig9() -> list[FigureData]:
             "(simulation)",
             (Panel(f"velocity feedback, {cutoff:g} Hz cut-off", "semilogx", "Frequency (Hz)",
                    "Mobility (dB re 1 m/(N s))", curves),),
-            params, (*RIG_ASSUMPTIONS, "gain: 99.9 % of the exact max gain"),
+            params, (*section5.assumptions("velocity"), "gain: 99.9 % of the exact max gain"),
         ))
     return out
 
