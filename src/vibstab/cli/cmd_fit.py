@@ -26,6 +26,9 @@ def register(sub: Any) -> None:
     p.add_argument("--model", default="highpass+lowpass",
                    help="components joined by '+' (default: highpass+lowpass)")
     p.add_argument("--plot", metavar="FILE.png", help="write data, fit and residuals")
+    p.add_argument("--noise", type=float, metavar="PCT",
+                   help="the data's relative noise in percent rms (magnitude %%; phase "
+                        "0.57 PCT degrees): a residual beyond it is flagged")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -37,7 +40,10 @@ def run(args: argparse.Namespace) -> int:
 
     parse_model(args.model)
     resp = read_response(args.file)
-    fit = fit_response(resp, args.model)
+    if args.noise is not None and not (args.noise > 0 and args.noise < float("inf")):
+        raise ParameterError("--noise", args.noise, "a finite percentage > 0")
+    fit = fit_response(resp, args.model,
+                       noise=None if args.noise is None else args.noise / 100.0)
     if args.plot is not None:
         from ..rig.plots import _save, fit_figure
 
@@ -61,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {p}")
     print(f"residual      rms relative {fit.residual_rms:.3g} ({fit.dof} degrees of freedom)"
           + ("" if fit.success else "; the optimiser did not converge"))
+    for w in fit.warnings:
+        print(f"warning       {w}")
     print("\nas rig-file chain entries:")
     print(fit.chain_toml())
     if args.plot is not None:
