@@ -77,6 +77,12 @@ def test_audit_key_verdicts(built):
     assert eq18["verdict"] == "holds with conditions" and "zeta << tau" in eq18["evidence"]
     t1 = _entries(res, "Table 1")
     assert len(t1) == 12 and all(e["verdict"] != "does not hold" for e in t1)
+    # Section 5: stated over the assumed-corner range; Fig. 8a's verdicts match their evidence
+    assert [e["verdict"] for e in _entries(res, "Fig. 8")] == [
+        "holds", "does not hold", "holds with conditions", "holds with conditions"]
+    assert "1.06 to 9.98" in _entries(res, "Fig. 8")[1]["evidence"]
+    eq15 = _entries(res, "Eq. 15 (text)")[0]["evidence"]
+    assert "exactly those with tau > 2 zeta/pi" in eq15 and "-0.255 %" in eq15
 
 
 def test_audit_table_cells_match_rows(built):

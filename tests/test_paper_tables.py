@@ -129,3 +129,26 @@ def test_without_sympy_the_trig_forms_are_used(monkeypatch):
                                                                   rel=1e-12)
             assert fallback.critical_frequency(0.01, 50.0) == pytest.approx(
                 sym.critical_frequency(0.01, 50.0), rel=1e-12)
+
+
+def test_velocity_delay_series_against_sympy_and_engine():
+    """The derived next terms of Eqs 15-16: coefficients equal sympy's derivation, and the
+    three-term form's error against the exact engine falls as tau^2 (independent check)."""
+    import sympy as sp
+
+    import vibstab as vs
+    from vibstab.paper.derive import DelaySeries, velocity_delay_series
+
+    s = velocity_delay_series()
+    assert s.derived
+    z, t = sp.symbols("zeta tau", positive=True)
+    expr = sp.sympify(s.max_gain_text, locals={"zeta": z, "tau": t})
+    for zz, tt in ((0.037, 0.02), (0.001, 0.3)):
+        assert float(expr.subs({z: zz, t: tt})) == pytest.approx(s.max_gain(zz, tt), rel=1e-14)
+    assert DelaySeries.max_gain_terms(0.05)[1] == pytest.approx(0.1 / math.pi, rel=1e-15)
+    errs = []
+    for tt in (0.004, 0.002):
+        g = vs.stability_limits(vs.make_loop("velocity", 0.05, delay=tt)).max_gain
+        errs.append(abs(s.max_gain(0.05, tt, order=1) - g))
+    # absolute error O(tau^2): halving tau divides it by about 4 (3 to 5 allowed)
+    assert 3.0 < errs[0] / errs[1] < 5.0

@@ -239,3 +239,68 @@ def all_cells() -> list[DerivedCell]:
     """Every cell, feedback by feedback, ``n = 0 .. MAX_FILTERS``."""
     fbs: tuple[Quantity, ...] = ("acceleration", "velocity", "displacement")
     return [derived_cell(fb, n) for fb in fbs for n in range(MAX_FILTERS + 1)]
+
+
+@dataclass(frozen=True)
+class DelaySeries:
+    """Velocity feedback with a delay: ``g_max/c_crit`` and ``Omega_c`` as series in ``tau``.
+
+    ``max_gain_terms`` are the coefficients of ``tau^-1, tau^0, tau^1`` (each a
+    function of ``zeta``), ``max_gain_text`` and ``critical_frequency_text`` the
+    series as sympy prints them (``"not derived"`` texts without sympy).
+    """
+
+    max_gain_text: str
+    critical_frequency_text: str
+    derived: bool
+
+    @staticmethod
+    def max_gain_terms(zeta: float) -> tuple[float, float, float]:
+        """``(1/8, 2 zeta/pi, -2 + (4 - 32/pi^2) zeta^2)``: coefficients of tau^-1, 1, tau."""
+        return 0.125, 2.0 * zeta / math.pi, -2.0 + (4.0 - 32.0 / math.pi**2) * zeta**2
+
+    def max_gain(self, zeta: float, tau: float, order: int = 1) -> float:
+        """The series truncated after ``tau^order`` (``order`` -1, 0 or 1)."""
+        c = self.max_gain_terms(zeta)
+        return sum(ci * tau ** (k - 1) for k, ci in enumerate(c) if k - 1 <= order)
+
+
+@cache
+def velocity_delay_series() -> DelaySeries:
+    """Derive the next terms of Eqs 15 and 16 (velocity feedback, pure delay), with sympy.
+
+    Notes
+    -----
+    ``L0 = 2 j Omega e^{-j 2 pi tau Omega} / (1 - Omega^2 + j 2 zeta Omega)`` crosses the
+    negative real axis where ``2 pi tau Omega = pi/2 + atan(2 zeta Omega/(Omega^2 - 1))``
+    (``Omega > 1``). With ``Omega = (1 + c_1 tau + c_2 tau^2)/(4 tau)`` the phase
+    condition is solved order by order in ``tau`` at fixed ``zeta``, and
+    ``g_max/c_crit = 1/|L0| = sqrt((Omega^2 - 1)^2 + 4 zeta^2 Omega^2)/(2 Omega)``
+    is expanded:
+
+    ``Omega_c = 1/(4 tau) + 4 zeta/pi - 64 zeta^2 tau/pi^2 + O(tau^2)``,
+    ``g_max/c_crit = 1/(8 tau) + 2 zeta/pi - 2 tau + (4 - 32/pi^2) zeta^2 tau + O(tau^2)``.
+
+    The paper's ``(1 - 16 tau^2)/(8 tau) = 1/(8 tau) - 2 tau`` drops the ``2 zeta/pi``
+    term, so it is closer than ``1/(8 tau)`` only where ``|2 zeta/pi| < |2 zeta/pi -
+    2 tau|``, i.e. ``tau > 2 zeta/pi``. :meth:`DelaySeries.max_gain_terms` holds the
+    coefficients; a test checks them against this derivation.
+    """
+    if not have_sympy():
+        return DelaySeries("1/(8 tau) + 2 zeta/pi - 2 tau + (4 - 32/pi^2) zeta^2 tau (not derived)",
+                           "1/(4 tau) + 4 zeta/pi - 64 zeta^2 tau/pi^2 (not derived)", False)
+    import sympy as sp
+
+    t, z = sp.symbols("tau zeta", positive=True)
+    c1, c2 = sp.symbols("c1 c2")
+    w = (1 + c1 * t + c2 * t**2) / (4 * t)
+    phase = 2 * sp.pi * t * w - sp.pi / 2 - sp.atan(2 * z * w / (w**2 - 1))
+    s = sp.expand(sp.series(phase, t, 0, 3).removeO())
+    sol: dict[Any, Any] = {}
+    for k, c in ((1, c1), (2, c2)):
+        sol[c] = sp.solve(s.coeff(t, k).subs(sol), c)[0]
+    w_c = w.subs(sol)
+    g = sp.sqrt((w_c**2 - 1) ** 2 + 4 * z**2 * w_c**2) / (2 * w_c)
+    g_series = sp.collect(sp.expand(sp.series(g, t, 0, 2).removeO()), t)
+    w_series = sp.expand(sp.series(w_c, t, 0, 2).removeO())
+    return DelaySeries(str(g_series), str(w_series), True)

@@ -103,8 +103,8 @@ def _fig2b_3a() -> list[AuditEntry]:
         f"{ms[('displacement', 'uniform')]:.2e} dB. Infinite band, white noise (H2, exact): "
         f"{h2_txt} (ratios 1/(1 + g/m), 1/(1 + g/c), 1). Conditions: only with logarithmic "
         "frequency weighting; under white noise displacement feedback changes nothing and "
-        "acceleration feedback is as good as velocity feedback at the same numerical gain. "
-        "See fig2b."))
+        "acceleration feedback is as good as velocity feedback at the same numerical gain "
+        f"(velocity {ms[('velocity', 'uniform')]:.4f} dB). See fig2b."))
     out.append(AuditEntry(
         "Fig. 2b", "The reduction for displacement and acceleration feedback is less than for "
         "velocity feedback.", COND,
@@ -113,8 +113,9 @@ def _fig2b_3a() -> list[AuditEntry]:
         f"{ms[('velocity', 'uniform')]:.3f} dB, acceleration {ms[('acceleration', 'uniform')]:.3f}"
         f" dB, displacement {ms[('displacement', 'uniform')]:.2e} dB. Conditions: true for "
         "log weighting at equal numerical gains (g/m, g/c, g/k); with white noise acceleration "
-        "and velocity feedback differ by only 0.03 dB at gain 10 (and not at all over the "
-        "infinite band)."))
+        "and velocity feedback differ by only "
+        f"{abs(ms[('velocity', 'uniform')] - ms[('acceleration', 'uniform')]):.2g} dB at gain 10 "
+        "(and not at all over the infinite band)."))
     stab: list[bool] = []
     for zz in (0.001, 0.05, 0.5):
         stab.extend(stability_limits(make_loop(fb, zz)).stable_for_all_gains for fb in QUANTITIES)

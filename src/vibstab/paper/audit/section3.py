@@ -77,14 +77,14 @@ def _section3() -> list[AuditEntry]:
         ga, _ = lim(make_loop("acceleration", z, highpass=2, alpha=a))
         gv, _ = lim(make_loop("velocity", z, highpass=2, alpha=a))
         parts.append(f"zeta={z:g}, alpha={a:g}: acceleration g_max/m = {ga:.4g}, velocity "
-                     f"g_max/c_crit = {gv:.4g}")
+                     f"g_max/c_crit = {gv:.4g} (ratio {ga / gv:.3g} = {ga / gv / z:.3g} zeta)")
     return [AuditEntry(
         "Section 3", "The max non-dimensional gain for acceleration feedback is smaller than for "
         "velocity feedback because it is a function of the damping ratio; velocity and "
         "displacement feedback potentially have much larger stability limits.", COND,
         "; ".join(parts) + " (two filters each). Conditions: the gains are in different units "
-        "(g/m vs g/c_crit); the ratio is about zeta (2 zeta for one filter), so the statement "
-        "holds for zeta < 1/2. Displacement's limit (8 or 4, Table 1) is larger than "
+        "(g/m vs g/c_crit); the ratio is close to zeta (Table 1: zeta alpha/alpha), so the "
+        "statement holds for zeta < 1/2. Displacement's limit (8 or 4, Table 1) is larger than "
         "acceleration's only when 2 zeta alpha < 8.")]
 
 
@@ -222,12 +222,19 @@ def _fig4() -> list[AuditEntry]:
     peaks, props = sps.find_peaks(y, prominence=3.0)
     freqs = ", ".join(f"{W[p]:.4g} ({props['prominences'][i]:.1f} dB prominence)"
                       for i, p in enumerate(peaks))
+    lower = []
+    for frac in (0.9, 0.5):
+        y2 = 20 * np.log10(np.abs(dis.closed_loop_mobility(W, frac * g_d)))
+        p2, pr2 = sps.find_peaks(y2, prominence=0.1)
+        near = [pr2["prominences"][i] for i, p in enumerate(p2) if abs(W[p] / w_d - 1) < 0.5]
+        lower.append(f"{100 * frac:g} %: {max(near):.2g} dB" if near else
+                     f"{100 * frac:g} %: no peak")
     out.append(AuditEntry(
         "Fig. 4", "Displacement feedback introduces a second resonance peak at the critical "
         "frequency.", HOLDS if len(peaks) >= 2 else FAILS,
         f"At 99.9 % of g_max/k = {g_d:.4g} the mobility has peaks at Omega = {freqs}; "
-        f"Omega_c = {w_d:.4g}. Conditions: only near the max gain; the peak's height falls "
-        "quickly below it."))
+        f"Omega_c = {w_d:.4g}. Conditions: only near the max gain; the prominence of the peak "
+        f"near Omega_c at lower gains: {', '.join(lower)}."))
     return out
 
 

@@ -8,7 +8,7 @@ from ..._types import QUANTITIES, Quantity
 from ...limits import stability_limits
 from ...loop import make_loop, make_physical_loop
 from .. import figures as F
-from ._common import COND, AuditEntry, lim
+from ._common import COND, AuditEntry, lim, pct
 
 
 def _section6() -> list[AuditEntry]:
@@ -74,13 +74,14 @@ def _damping() -> list[AuditEntry]:
             loop = (make_loop(fb, zz, delay=0.01) if kind == "lag"
                     else make_loop(fb, zz, highpass=3, alpha=100.0))
             vals.append(lim(loop)[0])
-        other.append(f"{fb} {kind}: {vals[0]:.4g} vs {vals[1]:.4g}")
+        other.append(f"{fb} {kind}: {vals[0]:.4g} vs {vals[1]:.4g} "
+                     f"({pct(vals[1] / vals[0] - 1)})")
     out.append(AuditEntry(
         "Section 6", "Acceleration feedback is very sensitive to phase-lead and displacement "
         "feedback to time delays; in both cases high damping in the isolator is desirable.", COND,
-        "; ".join(sens) + ". Both limits are proportional to zeta. The other two limits hardly "
-        "depend on zeta (" + "; ".join(other) + "). Conditions: each statement for its own "
-        "regime only."))
+        "; ".join(sens) + ". Both limits are proportional to zeta (x 5 for zeta x 5). The "
+        "other two limits hardly depend on zeta (zeta x 5: " + "; ".join(other)
+        + "). Conditions: each statement for its own regime only."))
     return out
 
 
@@ -95,7 +96,8 @@ def _conclusions() -> list[AuditEntry]:
         "(the abstract says so for velocity feedback only).", COND,
         f"zeta = 0.05: acceleration, one filter: g_max/m = {acc_a[0]:.4g} at alpha = 10, "
         f"{acc_a[1]:.4g} at alpha = 100; velocity, two filters: {vel_a[0]:.4g}, {vel_a[1]:.4g}. "
-        "Both limits grow in proportion to alpha, so the conclusion is right for both and the "
+        f"Both limits grow in proportion to alpha (alpha x 10: x {acc_a[1] / acc_a[0]:.3g} and "
+        f"x {vel_a[1] / vel_a[0]:.3g}), so the conclusion is right for both and the "
         "abstract's restriction to velocity feedback is narrower than the results. Acceleration's "
         f"delay limit does not depend on the natural frequency (g_max/m = {acc_t[0]:.4g} at tau = "
         f"0.001, {acc_t[1]:.4g} at 0.01). Conditions: phase-lead limits only; acceleration "
