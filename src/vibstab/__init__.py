@@ -22,6 +22,7 @@ from .errors import CannotAssessError, ModelError, ParameterError, VibstabError
 from .limits import Crossing, StabilityLimits, stability_limits
 from .loop import Loop, make_loop, make_physical_loop
 from .margins import Margins, margins
+from .nyquist import NyquistResponse, nyquist_response
 from .plant import Plant
 
 __version__ = "0.1.0"
@@ -38,6 +39,7 @@ __all__ = [
     "LowPass",
     "Margins",
     "ModelError",
+    "NyquistResponse",
     "ParameterError",
     "Plant",
     "Rational",
@@ -49,6 +51,7 @@ __all__ = [
     "make_loop",
     "make_physical_loop",
     "margins",
+    "nyquist_response",
     "paper_approximation",
     "stability_limits",
     "table1_2",

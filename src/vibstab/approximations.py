@@ -8,16 +8,17 @@ They hold for ``alpha >> 1``, ``zeta << 1`` and ``tau << 1``; Eq. (6a) is exact.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from . import _validate as v
+from ._results import SKIP, DictResult
 from ._types import Quantity
 from .blocks import Delay, HighPass
 from .loop import Loop
 
 
 @dataclass(frozen=True)
-class Approximation:
+class Approximation(DictResult):
     """A closed form from the paper for the limits of one set-up.
 
     Attributes
@@ -31,7 +32,8 @@ class Approximation:
     assumptions : str
         The conditions under which the paper derived it.
     exact : bool
-        Whether the expression is exact rather than asymptotic (Eq. 6a).
+        Whether the expression is exact rather than asymptotic (Eq. 6a); not in
+        :meth:`to_dict` (the CLI's JSON contract).
     """
 
     max_gain: float | None
@@ -39,7 +41,7 @@ class Approximation:
     stable_for_all_gains: bool
     source: str
     assumptions: str
-    exact: bool = False
+    exact: bool = field(default=False, metadata=SKIP)
 
 
 _LEAD = "alpha >> 1, zeta << 1 (all high-pass filters have the same corner)"

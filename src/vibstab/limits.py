@@ -13,14 +13,25 @@ zero are the stable gain intervals.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Literal, TypeAlias
 
 import numpy as np
 
 from . import _crossings as cx
 from ._factors import Factors
+from ._results import REAL, SKIP, DictResult
 from .errors import ModelError
 from .loop import Loop
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from .approximations import Approximation
+
+LimitsMethod: TypeAlias = Literal["polynomial-roots", "bracketing"]
+"""How the crossings were found: exact polynomial roots (rational) or bracketing."""
 
 _PI = math.pi
 _EPS = float(np.finfo(float).eps)
@@ -29,7 +40,7 @@ MAX_TAIL_WINDOWS = 20000
 
 
 @dataclass(frozen=True)
-class Crossing:
+class Crossing(DictResult):
     """A crossing of the negative real axis by ``L0(j Omega)``.
 
     Attributes
@@ -76,7 +87,7 @@ class SIResult:
 
 
 @dataclass(frozen=True)
-class StabilityLimits(SIResult):
+class StabilityLimits(SIResult, DictResult):
     """Exact stability limits of a loop, at all positive gains.
 
     Attributes
@@ -109,24 +120,83 @@ class StabilityLimits(SIResult):
         The paper's closed form for this set-up, if the loop matches one.
     """
 
+    # the order of the fields is the order of the keys of ``to_dict()`` (the CLI's JSON)
     feedback: str
     gain_unit: str
-    crossings: tuple[Crossing, ...]
-    stable_gain_intervals: tuple[tuple[float, float | None], ...]
+    stable_for_all_gains: bool
     max_gain: float | None
     critical_frequency: float | None
-    stable_for_all_gains: bool
-    method: str
+    stable_gain_intervals: tuple[tuple[float, float | None], ...]
+    crossings: tuple[Crossing, ...]
+    method: LimitsMethod
     accuracy: float
     gain_checked_up_to: float | None
-    low_frequency_limit: complex
+    low_frequency_limit: complex = field(metadata=REAL)
     high_frequency_magnitude: float
-    approximation: object | None = None
-    loop: Loop | None = field(default=None, repr=False, compare=False)
+    approximation: Approximation | None = None
+    loop: Loop | None = field(default=None, repr=False, compare=False, metadata=SKIP)
 
     def is_stable(self, gain: float) -> bool:
         """Whether the closed loop is stable at normalised gain ``gain``."""
         return any(lo < gain and (hi is None or gain < hi) for lo, hi in self.stable_gain_intervals)
+
+    def encirclements(self, gain: float) -> int | None:
+        """Clockwise encirclements of ``-1`` by ``g L0`` over the whole Nyquist contour.
+
+        ``N = Z - P`` with ``P = 0`` (the open loop is stable), so ``N`` is the number
+        of closed-loop poles in the right half-plane; 0 exactly where
+        :meth:`is_stable`. Counted from the engine's crossings below ``gain`` (each at
+        ``0 < Omega < inf`` twice, once for the mirrored half; ``Omega = 0`` and
+        ``Omega = inf`` once). None when the count is unbounded (a loop with a delay
+        and ``|L0| -> M > 0``: infinitely many crossings above ``1/M``), when ``gain``
+        is above :attr:`gain_checked_up_to`, or without the loop. For a delay loop
+        whose tail search stopped early (every further crossing is clockwise at a
+        larger gain) the count above the last listed crossing is a lower bound.
+        """
+        if self.loop is None or gain <= 0.0:
+            return None if self.loop is None else 0
+        if self.gain_checked_up_to is not None and gain >= self.gain_checked_up_to:
+            return None
+        f = _factors(self.loop)
+        m_inf = self.high_frequency_magnitude
+        if f.tau > 0.0 and m_inf > 0.0 and gain >= 1.0 / m_inf:
+            return None
+        ccw = sum(2 * c.direction for c in self.crossings if c.gain < gain)
+        l_zero = self.low_frequency_limit
+        if l_zero.real < 0.0 and -1.0 / l_zero.real < gain:
+            ccw += _direction(f, 0.0)
+        at_inf = f.tau == 0.0 and m_inf > 0.0 and _is_level(f.phase_at_infinity())
+        if at_inf and 1.0 / m_inf < gain:
+            sc = f.scales()
+            ccw += _direction(f, 1e8 * (float(sc.max()) if sc.size else 1.0))
+        return -ccw
+
+    def _json_extra(self) -> Iterable[tuple[str, Any, str | None]]:
+        """The loop's description and, for a physical plant, the SI views."""
+        loop = self.loop
+        if loop is None:
+            return []
+        out: list[tuple[str, Any, str | None]] = [
+            ("zeta", loop.plant.zeta, "gain_unit"),
+            ("chain", [b.label() for b in loop.chain], "zeta"),
+        ]
+        if self.feedback == "velocity" and self.max_gain is not None:
+            out.append(("max_gain_g_per_c", self.max_gain / loop.plant.zeta, None))
+        if loop.plant.is_physical:
+            out += [("si_unit", loop.si_unit, None),
+                    ("natural_frequency_hz", loop.plant.natural_frequency_hz, None),
+                    ("max_gain_si", self.max_gain_si, None),
+                    ("critical_frequency_hz", self.critical_frequency_hz, None)]
+        return out
+
+    def plot(self, ax: Axes | None = None, gain: float | None = None, **kw: Any) -> Axes:
+        """Nyquist locus at ``gain`` (default: the max gain) with the crossings marked.
+
+        See :func:`vibstab.plot.nyquist`; needs matplotlib and the loop.
+        """
+        from . import plot
+
+        return plot.nyquist(self, ax=ax, gain=gain, **kw)
 
 
 def _factors(loop: Loop) -> Factors:
@@ -297,7 +367,7 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
         max_gain=max_gain,
         critical_frequency=crit,
         stable_for_all_gains=stable_all,
-        method=method,
+        method="polynomial-roots" if method == "polynomial-roots" else "bracketing",
         accuracy=accuracy,
         gain_checked_up_to=checked,
         low_frequency_limit=l_zero,

@@ -3,17 +3,22 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from . import _validate as v
+from ._results import SKIP, DictResult
 from .limits import StabilityLimits, _factors, stability_limits
 from .loop import Loop
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
 
 @dataclass(frozen=True)
-class Margins:
+class Margins(DictResult):
     """Stability margins of a loop at normalised gain ``gain``.
 
     Attributes
@@ -38,7 +43,9 @@ class Margins:
         Smallest extra normalised delay ``tau`` that destabilises the loop (None if
         no crossover; 0 when unstable).
     crossovers : tuple of float
-        All gain crossover frequencies.
+        All gain crossover frequencies (not in :meth:`to_dict`, the CLI's JSON).
+    loop : Loop or None
+        The loop analysed (for :meth:`plot`).
     """
 
     gain: float
@@ -49,7 +56,17 @@ class Margins:
     phase_margin_deg: float | None
     crossover_frequency: float | None
     delay_margin: float | None
-    crossovers: tuple[float, ...]
+    crossovers: tuple[float, ...] = field(metadata=SKIP)
+    loop: Loop | None = field(default=None, repr=False, compare=False, metadata=SKIP)
+
+    def plot(self, ax: Axes | None = None, **kw: Any) -> Axes:
+        """Nyquist locus near ``-1`` with the gain and phase margins drawn.
+
+        See :func:`vibstab.plot.margins`; needs matplotlib and the loop.
+        """
+        from . import plot
+
+        return plot.margins(self, ax=ax, **kw)
 
 
 def margins(loop: Loop, gain: float, limits: StabilityLimits | None = None) -> Margins:
@@ -115,4 +132,5 @@ def margins(loop: Loop, gain: float, limits: StabilityLimits | None = None) -> M
         crossover_frequency=w_pm,
         delay_margin=dm,
         crossovers=tuple(cross),
+        loop=loop,
     )

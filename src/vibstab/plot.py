@@ -1,122 +1,61 @@
-"""Plots shared by every area: Nyquist locus, closed-loop mobility, Bode diagram.
+"""Plots shared by every area: Nyquist locus, margins, closed-loop mobility, Bode diagram.
 
-Each function takes a :class:`~vibstab.loop.Loop` (and gains), an optional
-matplotlib ``ax`` to draw into, and returns the Axes it drew on. The data are
-computed by the library (:meth:`Loop.l0`, :meth:`Loop.closed_loop_mobility`);
-this module only draws. :func:`frequency_grid` builds the frequency grid used by
-default: logarithmic, plus dense clusters at the plant resonance, at the
-crossings of the negative real axis and at the closed-loop resonances, so that
-the narrow peaks of loops near their stability limit are resolved.
+The presentation layer: each function takes a result (a
+:class:`~vibstab.nyquist.NyquistResponse`, :class:`~vibstab.StabilityLimits`,
+:class:`~vibstab.rig.MeasuredLimits` or :class:`~vibstab.Margins`), or a
+:class:`~vibstab.loop.Loop` for convenience (the data then come from
+:func:`vibstab.nyquist_response`), an optional matplotlib ``ax`` to draw into, and
+returns the Axes it drew on. Nothing is computed here; the default frequency grid is
+:func:`vibstab.grids.frequency_grid` (re-exported here as :func:`frequency_grid`).
 
-This is the only module of vibstab that imports matplotlib; the computation
-modules never do.
+matplotlib is imported only when a figure is made, and no computation module imports
+this one: the ``.plot()`` methods of the results import it inside the method.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._types import ArrayLike, FloatArray
+from ._types import ArrayLike
+from .grids import frequency_grid
+from .limits import StabilityLimits
 from .loop import Loop
+from .margins import Margins
+from .nyquist import NyquistResponse, nyquist_response
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["bode", "frequency_grid", "mobility", "nyquist"]
+    from .rig.measured_limits import MeasuredLimits
 
-_CLUSTER = np.tan(np.linspace(-1.55, 1.55, 81))
-"""Offsets, in half-widths, of the points placed around each resonance (dense at 0)."""
+__all__ = ["bode", "frequency_grid", "margins", "mobility", "nyquist"]
 
-
-def _scales(loop: Loop) -> list[float]:
-    """Characteristic frequencies of the loop: plant resonance, block corners, 1/tau."""
-    z, p, _ = loop.zpk()
-    out = [1.0]
-    out.extend(float(abs(r)) for r in np.concatenate([z, p]) if abs(r) > 0.0)
-    if loop.tau > 0.0:
-        out.append(1.0 / (2.0 * math.pi * loop.tau))
-    return out
-
-
-def _closed_loop_resonances(loop: Loop, gain: float) -> list[tuple[float, float]]:
-    """(frequency, half-width) of the lightly damped closed-loop poles of a rational loop."""
-    num, den = loop.tf()
-    n = max(num.size, den.size)
-    poly = np.pad(den, (n - den.size, 0)) + gain * np.pad(num, (n - num.size, 0))
-    if not np.any(poly):
-        return []
-    out = []
-    for r in np.roots(np.trim_zeros(poly, "f")):
-        if r.imag > 0.0 and abs(r.real) < r.imag:
-            out.append((float(r.imag), max(abs(float(r.real)), 1e-14 * float(r.imag))))
-    return out
-
-
-def frequency_grid(
-    loop: Loop,
-    gains: Iterable[float] = (),
-    *,
-    lo: float | None = None,
-    hi: float | None = None,
-    n: int = 1500,
-) -> FloatArray:
-    """A frequency grid that resolves the features of ``loop`` at ``gains``.
-
-    Parameters
-    ----------
-    loop : Loop
-        The loop.
-    gains : iterable of float, optional
-        Normalised gains whose closed-loop resonances must be resolved.
-    lo, hi : float, optional
-        Range of ``Omega``; by default three decades beyond the slowest and the
-        fastest characteristic frequency (plant resonance, block corners,
-        ``1/(2 pi tau)``).
-    n : int, optional
-        Number of logarithmically spaced base points.
-
-    Returns
-    -------
-    numpy.ndarray
-        Sorted, unique frequencies in ``[lo, hi]``.
-
-    Notes
-    -----
-    Around each resonance of half-width ``s`` (``s = zeta`` for the plant,
-    ``|Re p|`` for a closed-loop pole ``p``) 81 points ``Omega_0 + s tan(x)``,
-    ``x`` uniform in ``(-1.55, 1.55)``, are added, so a peak of any width is
-    sampled within a small fraction of its half-width. For loops with a delay,
-    where closed-loop poles are not computed, clusters of relative width down to
-    1e-7 are placed at each crossing of the negative real axis (a loop near its
-    limit resonates there).
-    """
-    from .limits import stability_limits
-
-    sc = _scales(loop)
-    lo_ = lo if lo is not None else 1e-3 * min(sc)
-    hi_ = hi if hi is not None else 1e3 * max(sc)
-    base = np.geomspace(lo_, hi_, n)
-    extra: list[FloatArray] = [base]
-    zeta = loop.plant.zeta
-    if zeta < 1.0:
-        extra.append(math.sqrt(1.0 - zeta**2) + zeta * _CLUSTER)
-    gains = [float(g) for g in gains if g > 0.0]
-    if loop.is_analytic:
-        if loop.is_rational:
-            for g in gains:
-                for w0, s in _closed_loop_resonances(loop, g):
-                    extra.append(w0 + s * _CLUSTER)
-        lim = stability_limits(loop)
-        rel = np.concatenate([-np.geomspace(1e-1, 1e-7, 40), [0.0], np.geomspace(1e-7, 1e-1, 40)])
-        for c in lim.crossings:
-            extra.append(c.frequency * (1.0 + rel))
-    grid = np.concatenate(extra)
-    grid = grid[(grid >= lo_) & (grid <= hi_)]
-    return np.unique(grid)
+def _response(
+    data: NyquistResponse | StabilityLimits | MeasuredLimits | Loop,
+    gain: float | None,
+    Omega: ArrayLike | None,
+) -> NyquistResponse:
+    """The Nyquist response to draw, computed by :func:`nyquist_response` if needed."""
+    if isinstance(data, NyquistResponse):
+        if gain is not None and gain != data.gain:
+            raise ValueError("gain differs from the response's; compute a new response")
+        if Omega is not None:
+            return nyquist_response(data.loop, data.gain, Omega, limits=data.limits)
+        return data
+    if isinstance(data, Loop):
+        return nyquist_response(data, 1.0 if gain is None else gain, Omega)
+    if data.loop is None:
+        raise ValueError("these limits carry no loop to draw")
+    if gain is None and data.max_gain is not None:
+        gain = data.max_gain
+    elif gain is None:
+        checked = data.gain_checked_up_to
+        gain = 0.5 * checked if checked is not None and math.isfinite(checked) else 1.0
+    return nyquist_response(data.loop, gain, Omega, limits=data)
 
 
 def _axes(ax: Axes | None) -> Axes:
@@ -133,57 +72,116 @@ def _gain_label(loop: Loop, gain: float) -> str:
 
 
 def nyquist(
-    loop: Loop,
-    gain: float = 1.0,
+    data: NyquistResponse | StabilityLimits | MeasuredLimits | Loop,
+    gain: float | None = None,
     ax: Axes | None = None,
     Omega: ArrayLike | None = None,
     *,
     mirror: bool = False,
     mark_minus_one: bool = True,
+    mark_crossings: bool = True,
     **kw: Any,
 ) -> Axes:
-    """Nyquist locus of the open loop ``g L0(j Omega)``.
+    """Nyquist locus of the open loop ``g L0(j Omega)`` against ``-1``.
 
     Parameters
     ----------
-    loop : Loop
-        The loop.
+    data : NyquistResponse, StabilityLimits, MeasuredLimits or Loop
+        What to draw: a response as is; limits at ``gain`` (default: their max gain,
+        else half the gain checked, else 1); a loop at ``gain`` (default 1). Limits
+        and loops go through :func:`vibstab.nyquist_response`.
     gain : float, optional
-        Normalised gain ``g`` (``g/m``, ``g/c_crit`` or ``g/k``).
+        Normalised gain ``g`` (``g/m``, ``g/c_crit`` or ``g/k``); for a response, None
+        or its own gain.
     ax : matplotlib.axes.Axes, optional
         Where to draw; a new figure if None.
     Omega : array_like, optional
-        Frequencies; :func:`frequency_grid` by default.
+        Frequencies; :func:`frequency_grid` (or the response's) by default.
     mirror : bool, optional
         Also draw the negative-frequency half (the complex conjugate), thinner.
     mark_minus_one : bool, optional
         Mark the critical point ``(-1, 0)``.
+    mark_crossings : bool, optional
+        Mark the engine's crossings of the negative real axis inside the drawn
+        frequency range, at ``g Re L0``, as open circles.
     **kw
         Passed to ``ax.plot`` for the locus (``label``, ``ls``, ``color`` ...).
 
     Returns
     -------
     matplotlib.axes.Axes
+        The first line is the locus; then the mirror, ``-1`` and the crossings, each
+        only if asked for (and there are crossings).
 
     Notes
     -----
     The closed loop is stable iff the locus, over the whole Nyquist contour, does
     not encircle ``-1`` (the open loop is stable).
     """
+    r = _response(data, gain, Omega)
     ax = _axes(ax)
-    W = frequency_grid(loop, (gain,)) if Omega is None else np.asarray(Omega, dtype=float)
-    L = loop.open_loop(W, gain)
-    kw.setdefault("label", _gain_label(loop, gain))
+    L = r.open_loop
+    kw.setdefault("label", _gain_label(r.loop, r.gain))
     (line,) = ax.plot(L.real, L.imag, **kw)
     if mirror:
         ax.plot(L.real, -L.imag, color=line.get_color(), lw=0.5 * line.get_linewidth(),
                 ls=line.get_linestyle())
     if mark_minus_one:
         ax.plot([-1.0], [0.0], "k+", ms=10, mew=1.5)
+    W = r.frequencies
+    shown = [c for c in r.crossings if W.size and W[0] <= c.frequency <= W[-1]]
+    if mark_crossings and shown:
+        ax.plot([r.gain * c.real for c in shown], [0.0] * len(shown), "o", ls="none",
+                mfc="none", color=line.get_color(), label="crossings")
     ax.axhline(0.0, color="0.7", lw=0.5)
     ax.axvline(0.0, color="0.7", lw=0.5)
     ax.set_xlabel("Real")
     ax.set_ylabel("Imaginary")
+    return ax
+
+
+def margins(
+    m: Margins, ax: Axes | None = None, Omega: ArrayLike | None = None, **kw: Any
+) -> Axes:
+    """Nyquist locus near ``-1`` with the gain and phase margins of ``m`` drawn.
+
+    Parameters
+    ----------
+    m : Margins
+        The margins, with their loop (as :func:`vibstab.margins` returns them).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure if None.
+    Omega : array_like, optional
+        Frequencies of the locus.
+    **kw
+        Passed to :func:`nyquist` for the locus.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        Lines in order: the locus, ``-1``, the unit circle ``|g L0| = 1``, then the
+        gain-margin point ``(-1/GM, 0)`` and the phase-margin point
+        ``-exp(j PM)`` on the unit circle, where they exist.
+
+    Notes
+    -----
+    The locus meets the negative real axis at ``-1/GM`` and the unit circle at
+    angle ``PM - 180 deg``; the view is the square ``[-2.5, 1.5] x [-2, 2]``.
+    """
+    if m.loop is None:
+        raise ValueError("these margins carry no loop to draw")
+    ax = nyquist(m.loop, m.gain, ax=ax, Omega=Omega, mark_crossings=False, **kw)
+    t = np.linspace(0.0, 2.0 * math.pi, 361)
+    ax.plot(np.cos(t), np.sin(t), ":", color="0.5", lw=0.8, label="|g L0| = 1")
+    if m.gain_margin is not None and m.gain_margin > 0.0 and m.gain_margin_db is not None:
+        ax.plot([-1.0 / m.gain_margin], [0.0], "s", ls="none",
+                label=f"gain margin {m.gain_margin_db:.3g} dB")
+    if m.phase_margin_deg is not None:
+        p = -np.exp(1j * math.radians(m.phase_margin_deg))
+        ax.plot([p.real], [p.imag], "^", ls="none",
+                label=f"phase margin {m.phase_margin_deg:.3g} deg")
+    ax.set_xlim(-2.5, 1.5)
+    ax.set_ylim(-2.0, 2.0)
     return ax
 
 
@@ -237,8 +235,8 @@ def mobility(
 
 
 def bode(
-    loop: Loop,
-    gain: float = 1.0,
+    data: NyquistResponse | StabilityLimits | Loop,
+    gain: float | None = None,
     ax: tuple[Axes, Axes] | None = None,
     Omega: ArrayLike | None = None,
     **kw: Any,
@@ -247,10 +245,11 @@ def bode(
 
     Parameters
     ----------
-    loop : Loop
-        The loop.
+    data : NyquistResponse, StabilityLimits or Loop
+        The response to draw, or what :func:`vibstab.nyquist_response` computes it
+        from (as in :func:`nyquist`).
     gain : float, optional
-        Normalised gain.
+        Normalised gain (a loop's default: 1).
     ax : (Axes, Axes), optional
         Magnitude and phase axes; a new figure with two stacked axes if None.
     Omega : array_like, optional
@@ -274,9 +273,10 @@ def bode(
         _, (a_mag, a_ph) = plt.subplots(2, 1, sharex=True)
     else:
         a_mag, a_ph = ax
-    W = frequency_grid(loop, (gain,)) if Omega is None else np.asarray(Omega, dtype=float)
-    L = loop.open_loop(W, gain)
-    kw.setdefault("label", _gain_label(loop, gain))
+    r = _response(data, gain, Omega)
+    W = r.frequencies
+    L = r.open_loop
+    kw.setdefault("label", _gain_label(r.loop, r.gain))
     a_mag.semilogx(W, 20.0 * np.log10(np.abs(L)), **kw)
     a_ph.semilogx(W, np.degrees(np.unwrap(np.angle(L))), **kw)
     a_mag.set_ylabel(r"$|g L_0|$ (dB)")

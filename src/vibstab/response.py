@@ -27,6 +27,7 @@ from scipy import linalg, signal
 from . import _validate as v
 from ._types import FloatArray
 from .errors import ModelError, ParameterError
+from .grids import resonances
 from .loop import Loop
 
 Weighting: TypeAlias = Literal["uniform", "log"]
@@ -119,31 +120,6 @@ def closed_loop_tf(loop: Loop, gain: float) -> tuple[FloatArray, FloatArray]:
 def _closed_loop_poles(loop: Loop, gain: float) -> np.ndarray:
     _, den = closed_loop_tf(loop, gain)
     return np.roots(den)
-
-
-def _resonances(loop: Loop, gain: float) -> list[tuple[float, float]]:
-    """(frequency, half-width) of the peaks of ``|T|`` and ``|G|``."""
-    z = loop.plant.zeta
-    out: list[tuple[float, float]] = []
-    if z < 1.0:
-        out.append((math.sqrt(1.0 - z * z), z))
-    if gain == 0.0:
-        return out
-    if loop.is_rational:
-        for r in _closed_loop_poles(loop, gain):
-            if r.imag > 0.0:
-                out.append((float(r.imag), max(abs(float(r.real)), 1e-15 * float(r.imag))))
-    elif loop.is_analytic:
-        from .limits import stability_limits
-
-        for c in stability_limits(loop).crossings:
-            w0 = c.frequency
-            h = 1e-7 * w0
-            dl = (loop.l0(w0 + h) - loop.l0(w0 - h)) / (2.0 * h)
-            dist = abs(1.0 + gain * complex(loop.l0(w0)))
-            slope = abs(gain * complex(dl))
-            out.append((w0, max(dist / slope if slope > 0 else w0, 1e-15 * w0)))
-    return out
 
 
 def _breakpoints(lo: float, hi: float, res: list[tuple[float, float]]) -> FloatArray:
@@ -323,7 +299,7 @@ def mean_square(
     def g_sq(W: FloatArray) -> FloatArray:
         return np.asarray(np.abs(plant.mobility(W)) ** 2, dtype=float)
 
-    res = _resonances(loop, g)
+    res = resonances(loop, g)
     ctl, e1 = _integral(t_sq, lo, hi, res, w, epsrel)
     unc, e2 = _integral(g_sq, lo, hi, res[:1], w, epsrel)
     ratio = ctl / unc

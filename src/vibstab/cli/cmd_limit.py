@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from dataclasses import replace
 from typing import Any
 
 from .. import _validate as v
@@ -101,49 +102,16 @@ def loop_from_args(args: argparse.Namespace) -> Loop:
     )
 
 
-def _num(x: float | None) -> float | None:
-    return None if x is None or not math.isfinite(x) else x
-
-
 def to_json(lim: StabilityLimits, loop: Loop) -> dict[str, Any]:
-    """The JSON object of ``vibstab limit --json`` (the CLI contract)."""
-    approx = lim.approximation
-    out: dict[str, Any] = {
-        "feedback": lim.feedback,
-        "gain_unit": lim.gain_unit,
-        "zeta": loop.plant.zeta,
-        "chain": [b.label() for b in loop.chain],
-        "stable_for_all_gains": lim.stable_for_all_gains,
-        "max_gain": _num(lim.max_gain),
-        "critical_frequency": _num(lim.critical_frequency),
-        "stable_gain_intervals": [[lo, _num(hi)] for lo, hi in lim.stable_gain_intervals],
-        "crossings": [
-            {"frequency": c.frequency, "real": c.real, "direction": c.direction}
-            for c in lim.crossings
-        ],
-        "method": lim.method,
-        "accuracy": lim.accuracy,
-        "gain_checked_up_to": _num(lim.gain_checked_up_to),
-        "low_frequency_limit": lim.low_frequency_limit.real,
-        "high_frequency_magnitude": _num(lim.high_frequency_magnitude),
-        "approximation": None,
-    }
-    if lim.feedback == "velocity" and lim.max_gain is not None:
-        out["max_gain_g_per_c"] = lim.max_gain / loop.plant.zeta
-    if approx is not None:
-        out["approximation"] = {
-            "max_gain": getattr(approx, "max_gain", None),
-            "critical_frequency": getattr(approx, "critical_frequency", None),
-            "stable_for_all_gains": getattr(approx, "stable_for_all_gains", None),
-            "source": getattr(approx, "source", None),
-            "assumptions": getattr(approx, "assumptions", None),
-        }
-    if loop.plant.is_physical:
-        out["si_unit"] = loop.si_unit
-        out["natural_frequency_hz"] = loop.plant.natural_frequency_hz
-        out["max_gain_si"] = _num(lim.max_gain_si)
-        out["critical_frequency_hz"] = _num(lim.critical_frequency_hz)
-    return out
+    """The JSON object of ``vibstab limit --json``: ``lim.to_dict()`` (kept for callers)."""
+    if lim.loop is not loop:
+        lim = replace(lim, loop=loop)
+    return lim.to_dict()
+
+
+def margins_json(m: Margins) -> dict[str, Any]:
+    """The ``margins`` object of the JSON output: ``m.to_dict()`` (kept for callers)."""
+    return m.to_dict()
 
 
 def _fmt(x: float | None, unit: str = "") -> str:
@@ -207,20 +175,6 @@ def _margins_from_args(
     return None
 
 
-def margins_json(m: Margins) -> dict[str, Any]:
-    """The ``margins`` object of the JSON output."""
-    return {
-        "gain": m.gain,
-        "stable": m.stable,
-        "gain_margin": _num(m.gain_margin),
-        "gain_margin_db": _num(m.gain_margin_db),
-        "lower_gain_margin": _num(m.lower_gain_margin),
-        "phase_margin_deg": _num(m.phase_margin_deg),
-        "crossover_frequency": _num(m.crossover_frequency),
-        "delay_margin": _num(m.delay_margin),
-    }
-
-
 def margins_text(m: Margins) -> str:
     """Readable lines for the margins at one gain."""
     gm = "unbounded"
@@ -247,9 +201,9 @@ def run(args: argparse.Namespace) -> int:
     lim = stability_limits(loop)
     marg = _margins_from_args(args, loop, lim)
     if args.json:
-        out = to_json(lim, loop)
+        out = lim.to_dict()
         if marg is not None:
-            out["margins"] = margins_json(marg)
+            out["margins"] = marg.to_dict()
         print(json.dumps(out, indent=2))
     else:
         print(to_text(lim, loop))

@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import plot
 from .._types import FloatArray
+from ..grids import frequency_grid
 from .analysis import RigAnalysis
 from .compare import OpenLoopComparison
 from .fit import FitResult
@@ -29,8 +30,8 @@ def _omega_grid(a: RigAnalysis) -> FloatArray:
     gains = [a.recommended_gain] if a.recommended_gain else []
     if isinstance(a.limits, MeasuredLimits):
         lo, hi = a.limits.frequency_range
-        return plot.frequency_grid(loop, gains, lo=lo, hi=hi)
-    return plot.frequency_grid(loop, gains)
+        return frequency_grid(loop, gains, lo=lo, hi=hi)
+    return frequency_grid(loop, gains, limits=a.limits)
 
 
 def _hz_axis(ax: Axes, fn: float) -> None:
@@ -77,7 +78,7 @@ def analysis_figures(
     written: list[Path] = []
 
     fig, ax = plt.subplots(figsize=(6, 5))
-    plot.nyquist(loop, g, ax=ax, Omega=W, label=f"{loop.gain_to_si(g):.4g} {unit}")
+    plot.nyquist(a.limits, g, ax=ax, Omega=W, label=f"{loop.gain_to_si(g):.4g} {unit}")
     ax.set_title(f"{a.rig.name}\nopen loop at the recommended gain")
     ax.legend()
     written.append(_save(fig, out / "nyquist.png"))
