@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any, overload
 
 import numpy as np
 
@@ -29,8 +30,17 @@ class Measured(Block):
     natural_frequency_hz : float, optional
         The plant's natural frequency used to normalise, kept to report in Hz.
     max_magnitude_outside : float, optional
-        A bound of ``|H|`` outside the measured range; by default the largest
-        measured magnitude (a device with no more gain out of band than in band).
+        A stated bound of ``|H|`` on both sides outside the measured range (see
+        :func:`~vibstab.rig.measured_limits` for the assumption used when none is
+        stated).
+    noise_magnitude_pct, noise_phase_deg : float, optional
+        The largest error of a sample against the true response: magnitude in
+        percent and phase in degrees (a bound, for example three standard
+        deviations of the measurement noise). The intervals of
+        :func:`~vibstab.rig.measured_limits` contain the truth when it holds.
+    max_magnitude_below, max_magnitude_above : float, optional
+        Stated bounds of ``|H|`` below and above the measured range (each overrides
+        ``max_magnitude_outside`` on its side).
 
     Notes
     -----
@@ -55,6 +65,10 @@ class Measured(Block):
     name: str = "measured"
     natural_frequency_hz: float | None = None
     max_magnitude_outside: float | None = None
+    noise_magnitude_pct: float = 0.0
+    noise_phase_deg: float = 0.0
+    max_magnitude_below: float | None = None
+    max_magnitude_above: float | None = None
     _log_w: FloatArray = field(init=False, repr=False)
     _log_mag: FloatArray = field(init=False, repr=False)
     _phase: FloatArray = field(init=False, repr=False)
@@ -71,30 +85,62 @@ class Measured(Block):
             raise ParameterError("Omega", "array", "strictly increasing finite numbers > 0")
         if not (np.all(np.isfinite(H)) and np.all(H != 0.0)):
             raise ParameterError("values", "array", "finite nonzero complex numbers")
-        b = self.max_magnitude_outside
-        if b is not None and not (math.isfinite(b) and b > 0.0):
-            raise ParameterError("max_magnitude_outside", b, "a finite number > 0")
+        for key in ("max_magnitude_outside", "max_magnitude_below", "max_magnitude_above"):
+            b = getattr(self, key)
+            if b is not None and not (math.isfinite(b) and b > 0.0):
+                raise ParameterError(key, b, "a finite number > 0")
+        for key, top in (("noise_magnitude_pct", 100.0), ("noise_phase_deg", 90.0)):
+            x = getattr(self, key)
+            if not (math.isfinite(x) and 0.0 <= x < top):
+                raise ParameterError(key, x, f"a number in [0, {top:g})")
         object.__setattr__(self, "Omega", W)
         object.__setattr__(self, "values", H)
         object.__setattr__(self, "_log_w", np.log(W))
         object.__setattr__(self, "_log_mag", np.log(np.abs(H)))
         object.__setattr__(self, "_phase", np.unwrap(np.angle(H)))
 
+    @overload
+    @classmethod
+    def from_response(
+        cls, frequency_hz: FrequencyResponse, response: float | None = None,
+        natural_frequency_hz: float | None = None, *, normalise: bool = True,
+        name: str | None = None, **bounds: float | None,
+    ) -> Measured: ...
+
+    @overload
+    @classmethod
+    def from_response(
+        cls, frequency_hz: ArrayLike, response: ArrayLike,
+        natural_frequency_hz: float | None = None, *, normalise: bool = True,
+        name: str | None = None, **bounds: float | None,
+    ) -> Measured: ...
+
     @classmethod
     def from_response(
         cls,
-        response: FrequencyResponse,
-        natural_frequency_hz: float,
+        frequency_hz: FrequencyResponse | ArrayLike,
+        response: ArrayLike | float | None = None,
+        natural_frequency_hz: float | None = None,
         *,
         normalise: bool = True,
-        max_magnitude_outside: float | None = None,
+        name: str | None = None,
+        **bounds: float | None,
     ) -> Measured:
         """Build from a response in Hz and the plant's natural frequency in Hz.
 
+        Two forms: ``from_response(frequency_response, natural_frequency_hz)`` with a
+        :class:`~vibstab.rig.FrequencyResponse` (a CSV read by
+        :func:`~vibstab.rig.read_response`), or
+        ``from_response(frequency_hz, response, natural_frequency_hz=...)`` with two
+        arrays: frequencies in Hz and the complex response.
+
         Parameters
         ----------
-        response : FrequencyResponse
-            The measured response.
+        frequency_hz : FrequencyResponse or array_like
+            The measured response, or its frequencies in Hz (increasing, > 0).
+        response : array_like or float
+            The complex response at ``frequency_hz`` (array form); in the first form
+            the natural frequency may be given here, positionally.
         natural_frequency_hz : float
             The plant's natural frequency, > 0.
         normalise : bool, optional
@@ -102,17 +148,100 @@ class Measured(Block):
             passband gain and its gain is counted in the loop's feedback gain
             (as for every analytic block). If False the measured gain stays in the
             block and the feedback gain is the rest of the loop.
-        max_magnitude_outside : float, optional
-            Bound of the (normalised) magnitude outside the measured range.
+        name : str, optional
+            A label (default: the response's source, or ``"measured"``).
+        **bounds
+            ``max_magnitude_outside``, ``max_magnitude_below``,
+            ``max_magnitude_above`` (of the normalised magnitude),
+            ``noise_magnitude_pct``, ``noise_phase_deg``: as the class takes them.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> f = np.geomspace(1.0, 1e4, 81)
+        >>> m = Measured.from_response(f, 2.0 / (1 + 1j * f / 300.0), natural_frequency_hz=6.5)
+        >>> round(m.max_magnitude, 12), round(m.omega_max * 6.5, 9)
+        (1.0, 10000.0)
         """
-        fn = float(natural_frequency_hz)
+        if isinstance(frequency_hz, FrequencyResponse):
+            fn_arg = natural_frequency_hz if natural_frequency_hz is not None else response
+            f_hz, values = frequency_hz.frequency_hz, frequency_hz.values
+            label = frequency_hz.source if name is None else name
+        else:
+            fn_arg = natural_frequency_hz
+            if response is None or isinstance(response, int | float):
+                raise ParameterError("response", response,
+                                     "an array of complex values beside frequency_hz")
+            f_hz = np.asarray(frequency_hz, dtype=float)
+            values = np.asarray(response, dtype=complex)
+            label = "measured" if name is None else name
+        if fn_arg is None:
+            raise ParameterError("natural_frequency_hz", None, "a finite number > 0")
+        fn = float(fn_arg)  # type: ignore[arg-type]
         if not (math.isfinite(fn) and fn > 0.0):
-            raise ParameterError("natural_frequency_hz", natural_frequency_hz,
-                                 "a finite number > 0")
-        H = response.values
-        if normalise:
+            raise ParameterError("natural_frequency_hz", fn_arg, "a finite number > 0")
+        f_arr = np.atleast_1d(np.asarray(f_hz, dtype=float)).ravel()
+        H = np.atleast_1d(np.asarray(values, dtype=complex)).ravel()
+        if normalise and H.size and np.all(np.isfinite(H)) and np.max(np.abs(H)) > 0.0:
             H = H / float(np.max(np.abs(H)))
-        return cls(response.frequency_hz / fn, H, response.source, fn, max_magnitude_outside)
+        known = ("max_magnitude_outside", "max_magnitude_below", "max_magnitude_above",
+                 "noise_magnitude_pct", "noise_phase_deg")
+        for key in bounds:
+            if key not in known:
+                raise ParameterError(key, bounds[key], "not a keyword of Measured; one of "
+                                     + ", ".join(known))
+        kw = {k: v for k, v in bounds.items() if v is not None}
+        return cls(f_arr / fn, H, label, fn, **kw)
+
+    @classmethod
+    def from_frd(
+        cls, frd: Any, natural_frequency_hz: float, *, normalise: bool = True,
+        name: str = "frd", **bounds: float | None,
+    ) -> Measured:
+        """Build from a python-control ``FrequencyResponseData`` (SISO).
+
+        Parameters
+        ----------
+        frd : control.FrequencyResponseData
+            Frequencies ``frd.omega`` in rad/s and the complex response.
+        natural_frequency_hz : float
+            The plant's natural frequency in Hz, > 0.
+        normalise, name, **bounds
+            As for :meth:`from_response`.
+
+        Notes
+        -----
+        python-control's frequencies are angular (rad/s); they are divided by
+        ``2 pi`` to Hz and then by the natural frequency. Frequencies are sorted;
+        a response with more than one input or output is refused.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import control
+        >>> w = np.geomspace(1.0, 1e4, 61)
+        >>> frd = control.frd(control.tf([300.0], [1.0, 300.0]), w)
+        >>> m = Measured.from_frd(frd, natural_frequency_hz=1.0)
+        >>> bool(np.isclose(m.omega_min, 1 / (2 * np.pi)))
+        True
+        """
+        if getattr(frd, "ninputs", 1) != 1 or getattr(frd, "noutputs", 1) != 1:
+            raise ParameterError("frd", f"{getattr(frd, 'noutputs', '?')} x "
+                                 f"{getattr(frd, 'ninputs', '?')}", "a SISO response (1 x 1)")
+        omega = getattr(frd, "omega", None)
+        data = getattr(frd, "frdata", None)
+        if data is None:
+            data = getattr(frd, "fresp", None)
+        if omega is None or data is None:
+            raise ParameterError("frd", type(frd).__name__,
+                                 "a control.FrequencyResponseData (with omega and frdata)")
+        w = np.asarray(omega, dtype=float).ravel()
+        h = np.asarray(data, dtype=complex).reshape(-1)
+        if w.size != h.size:
+            raise ParameterError("frd", (w.size, h.size), "one response value per frequency")
+        order = np.argsort(w)
+        return cls.from_response(w[order] / (2.0 * math.pi), h[order], natural_frequency_hz,
+                                 normalise=normalise, name=name, **bounds)
 
     @property
     def omega_min(self) -> float:
