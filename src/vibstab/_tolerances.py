@@ -88,3 +88,12 @@ grows tenfold up to :data:`POLISH_STOP` until the sign changes."""
 
 POLISH_STOP = 0.5
 """Largest relative half-width tried when bracketing a polynomial root candidate."""
+
+LOW_GRID_FACTOR = 1e-4
+"""The bracketing grid starts at ``1e-4`` times the smallest root modulus: below it
+every factor's phase is within 1e-4 rad of its limit at 0, and the interval down to
+0 is searched in one piece with the exact phase limit there."""
+
+RATIONAL_GRID_FACTOR = 1e4
+"""A rational loop is bracketed up to ``1e4`` times its largest root modulus; beyond,
+the exact phase limit at infinity decides whether any level is left to cross."""

@@ -10,6 +10,10 @@ from numpy.typing import ArrayLike, NDArray
 Quantity: TypeAlias = Literal["acceleration", "velocity", "displacement"]
 """A kinematic quantity: what a sensor measures or what is fed back."""
 
+Method: TypeAlias = Literal["auto", "polynomial-roots", "bracketing"]
+"""How :func:`vibstab.stability_limits` finds the crossings (``"auto"``: polynomial roots
+for rational loops, bracketing with a delay)."""
+
 FloatArray: TypeAlias = NDArray[np.float64]
 ComplexArray: TypeAlias = NDArray[np.complex128]
 
@@ -37,5 +41,6 @@ __all__ = [
     "ArrayLike",
     "ComplexArray",
     "FloatArray",
+    "Method",
     "Quantity",
 ]

@@ -20,9 +20,11 @@ from typing import TYPE_CHECKING, Any, Literal, TypeAlias
 import numpy as np
 
 from . import _crossings as cx
+from . import _tolerances as tol
 from ._factors import Factors
 from ._results import REAL, SKIP, DictResult
-from .errors import ModelError
+from ._types import Method
+from .errors import CannotAssessError, ModelError, ParameterError
 from .loop import Loop
 
 if TYPE_CHECKING:
@@ -33,10 +35,7 @@ if TYPE_CHECKING:
 LimitsMethod: TypeAlias = Literal["polynomial-roots", "bracketing"]
 """How the crossings were found: exact polynomial roots (rational) or bracketing."""
 
-_PI = math.pi
-_EPS = float(np.finfo(float).eps)
-MAX_TAIL_WINDOWS = 20000
-"""Budget of frequency windows for following the tail of a locus with a delay."""
+MAX_TAIL_WINDOWS = tol.MAX_TAIL_WINDOWS
 
 
 @dataclass(frozen=True)
@@ -199,11 +198,31 @@ class StabilityLimits(SIResult, DictResult):
         return plot.nyquist(self, ax=ax, gain=gain, **kw)
 
 
-def _factors(loop: Loop) -> Factors:
+def loop_factors(loop: Loop) -> Factors:
+    """The analytic loop as :class:`~vibstab._factors.Factors` (what the engine searches).
+
+    Raises
+    ------
+    ParameterError
+        If ``loop`` is not a :class:`~vibstab.Loop`.
+    ModelError
+        If it has non-analytic (measured) blocks.
+    """
+    if not isinstance(loop, Loop):
+        raise ParameterError("loop", type(loop).__name__, "a vibstab.Loop",
+                             "build one with vibstab.make_loop or vibstab.Loop")
     if not loop.is_analytic:
         raise ModelError(
             "this loop has non-analytic (measured) blocks: use the measured-data analysis"
         )
+    return analytic_factors(loop)
+
+
+_factors = loop_factors  # the old private name, until its last callers move to loop_factors
+
+
+def analytic_factors(loop: Loop) -> Factors:
+    """Factors of the analytic blocks of ``loop`` (measured blocks must be left out)."""
     z, p, k = loop.zpk()
     zeta = loop.plant.zeta
     return Factors(zeros=z, poles=p, k=k, tau=loop.tau, plant_zeta=zeta if zeta < 1.0 else None)
@@ -215,8 +234,7 @@ def _direction(f: Factors, w: float) -> int:
 
 
 def _is_level(phase: float) -> bool:
-    m = round((phase / _PI - 1.0) / 2.0)
-    return abs(phase - (2 * m + 1) * _PI) <= 1e-12 * max(1.0, abs(phase))
+    return abs(phase - cx.nearest_level(phase)) <= tol.LEVEL_RTOL * max(1.0, abs(phase))
 
 
 Event = tuple[float, float, float]
@@ -244,7 +262,7 @@ def sweep_winding(
         g = items[i][0]
         j = i
         total = 0.0
-        while j < len(items) and items[j][0] <= g * (1.0 + 1e-12):
+        while j < len(items) and items[j][0] <= g * (1.0 + tol.SAME_GAIN_RTOL):
             total += items[j][1]
             j += 1
         before = winding
@@ -263,7 +281,7 @@ def sweep_winding(
     return tuple(intervals), max_gain, crit
 
 
-def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
+def stability_limits(loop: Loop, *, method: Method = "auto") -> StabilityLimits:
     """Compute the exact stability limits of ``loop`` over all positive gains.
 
     Parameters
@@ -278,17 +296,28 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
     -------
     StabilityLimits
 
+    Raises
+    ------
+    ParameterError
+        If ``loop`` is not a :class:`~vibstab.Loop` or ``method`` is unknown.
+    ModelError
+        If the loop has measured blocks, is improper, or ``polynomial-roots`` is asked
+        for a loop with a delay.
+    CannotAssessError
+        If a search exceeds its work bound (see :mod:`vibstab._tolerances`): a delay
+        of thousands of natural periods, say.
+
     Notes
     -----
     Rational loops: the crossings are the real positive roots of
     ``Im[N(j Omega) D(-j Omega)]``, polished to full precision on the unwrapped
     phase (computed factor by factor). Loops with a delay: recursive subdivision
     with exact enclosures of the phase and of its rate over each interval (each
-    factor's phase is monotone), then Brent's method; the tail of the locus is
-    followed until ``|L0|`` is provably monotone and every further crossing
-    clockwise, so that no later crossing can open a stable interval. If ``|L0|`` tends to
-    ``M > 0`` at high frequency with a delay (acceleration feedback without a
-    low-pass), all gains ``>= 1/M`` are unstable (the closed loop is of neutral type).
+    factor's phase is monotone), then Brent's method, up to the frequency where the
+    tail is proved monotone; past it the tail rule of :func:`delay_tail` stops at the
+    first crossing that settles every larger gain. If ``|L0|`` tends to ``M > 0`` at
+    high frequency with a delay (acceleration feedback without a low-pass), all gains
+    ``>= 1/M`` are unstable (the closed loop is of neutral type).
 
     Examples
     --------
@@ -303,37 +332,87 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
     """
     from .approximations import paper_approximation
 
-    f = _factors(loop)
+    f = loop_factors(loop)
+    chosen = _choose_method(f, method)
+    freqs, checked = find_crossings(f, chosen, cx.Budget())
+    crossings, events, accuracy = crossing_events(f, freqs)
+    events += limit_events(f)
+    intervals, max_gain, crit = sweep_winding(events, checked)
+    if checked is not None and max_gain is None:
+        # the tail was not followed to the end: the limit is at least ``checked``
+        max_gain, crit = checked, math.inf
+    return StabilityLimits(
+        feedback=loop.feedback,
+        gain_unit=loop.gain_unit,
+        crossings=tuple(crossings),
+        stable_gain_intervals=intervals,
+        max_gain=max_gain,
+        critical_frequency=crit,
+        stable_for_all_gains=max_gain is None and checked is None,
+        method=chosen,
+        accuracy=accuracy,
+        gain_checked_up_to=checked,
+        low_frequency_limit=f.value_at_zero(),
+        high_frequency_magnitude=f.magnitude_at_infinity(),
+        approximation=paper_approximation(loop),
+        loop=loop,
+    )
+
+
+def _choose_method(f: Factors, method: str) -> LimitsMethod:
+    """The method to use for ``f``; refuses an unknown or unsuitable one."""
     if method == "auto":
         method = "polynomial-roots" if f.tau == 0.0 else "bracketing"
     if method not in ("polynomial-roots", "bracketing"):
-        raise ModelError(f"unknown method {method!r}")
+        raise ParameterError("method", method, "'auto', 'polynomial-roots' or 'bracketing'")
     if method == "polynomial-roots" and f.tau != 0.0:
         raise ModelError("polynomial-roots needs a rational loop (no delay)")
     if f.relative_degree < 0:
         raise ModelError("the open loop is improper")
+    return "polynomial-roots" if method == "polynomial-roots" else "bracketing"
 
+
+def _scale_range(f: Factors) -> tuple[float, float]:
+    """Smallest and largest modulus of the nonzero roots (1, 1 if none)."""
     scales = f.scales()
-    smin = float(scales.min()) if scales.size else 1.0
-    smax = float(scales.max()) if scales.size else 1.0
-    m_inf = f.magnitude_at_infinity()
-    checked: float | None = None
+    if not scales.size:
+        return 1.0, 1.0
+    return float(scales.min()), float(scales.max())
 
+
+def find_crossings(
+    f: Factors, method: LimitsMethod, budget: cx.Budget | None = None
+) -> tuple[list[float], float | None]:
+    """Every crossing frequency that can matter, and the gain checked up to (or None).
+
+    Rational loops by ``method`` (polynomial roots, or bracketing up to ``1e4`` times
+    the largest root modulus and then by the exact phase limit at infinity); loops
+    with a delay by bracketing up to where the tail is monotone, then
+    :func:`delay_tail`.
+    """
     if method == "polynomial-roots":
-        freqs = cx.polynomial_crossings(f)
-    else:
-        w_lo = 1e-4 * smin
-        w_hi = max(10.0 * smax, 2.0 / f.tau) if f.tau else 1e4 * smax
-        freqs = cx.low_tail_crossings(f, w_lo) + cx.bracketed_crossings(f, w_lo, w_hi)
-        if f.tau:
-            tail, checked = _tail(f, w_hi, freqs)
-        else:
-            tail = _rational_tail(f, w_hi)
-        freqs += tail
+        return cx.polynomial_crossings(f), None
+    smin, smax = _scale_range(f)
+    w_lo = tol.LOW_GRID_FACTOR * smin
+    freqs = cx.low_tail_crossings(f, w_lo, budget)
+    if not f.tau:
+        w_hi = tol.RATIONAL_GRID_FACTOR * smax
+        freqs += cx.bracketed_crossings(f, w_lo, w_hi, budget)
+        return freqs + _rational_tail(f, w_hi, budget), None
+    w_star = tail_start(f)
+    w_mid = max(w_lo, min(w_star, max(10.0 * smax, 2.0 / f.tau)))
+    freqs += cx.bracketed_crossings(f, w_lo, w_mid, budget)
+    tail, checked = delay_tail(f, w_mid, w_star, freqs, budget)
+    return freqs + tail, checked
 
+
+def crossing_events(
+    f: Factors, freqs: list[float]
+) -> tuple[list[Crossing], list[Event], float]:
+    """The crossings at ``freqs``, their winding-number events and the accuracy."""
     crossings: list[Crossing] = []
-    accuracy = 4.0 * _EPS * max(1, f.roots.size)
     events: list[Event] = []
+    accuracy = 4.0 * tol.EPS * max(1, f.roots.size)
     for w in sorted(freqs):
         if not (w > 0.0 and math.isfinite(w)):
             continue
@@ -344,37 +423,27 @@ def stability_limits(loop: Loop, *, method: str = "auto") -> StabilityLimits:
         crossings.append(Crossing(frequency=w, real=-mag, direction=d))
         events.append((1.0 / mag, 2.0 * d, w))
         accuracy = max(accuracy, _crossing_accuracy(f, w))
+    return crossings, events, accuracy
 
+
+def limit_events(f: Factors) -> list[Event]:
+    """Winding-number events of the locus's limits at ``Omega = 0`` and ``inf``.
+
+    A limit on the negative real axis counts once (the negative frequencies do not
+    double it). With a delay and ``|L0| -> M > 0`` every gain ``>= 1/M`` is unstable
+    (neutral type): an event of weight ``-inf`` there.
+    """
+    events: list[Event] = []
     l_zero = f.value_at_zero()
     if l_zero.real < 0.0:
         events.append((-1.0 / l_zero.real, float(_direction(f, 0.0)), 0.0))
+    m_inf = f.magnitude_at_infinity()
     if f.tau == 0.0 and m_inf > 0.0 and _is_level(f.phase_at_infinity()):
-        w_big = 1e8 * smax
+        w_big = 1e8 * _scale_range(f)[1]
         events.append((1.0 / m_inf, float(_direction(f, w_big)), math.inf))
     if f.tau > 0.0 and m_inf > 0.0:
         events.append((1.0 / m_inf, -math.inf, math.inf))
-
-    intervals, max_gain, crit = sweep_winding(events, checked)
-    if checked is not None and max_gain is None:
-        # the tail was not followed to the end: the limit is at least ``checked``
-        max_gain, crit = checked, math.inf
-    stable_all = max_gain is None and checked is None
-    return StabilityLimits(
-        feedback=loop.feedback,
-        gain_unit=loop.gain_unit,
-        crossings=tuple(crossings),
-        stable_gain_intervals=intervals,
-        max_gain=max_gain,
-        critical_frequency=crit,
-        stable_for_all_gains=stable_all,
-        method="polynomial-roots" if method == "polynomial-roots" else "bracketing",
-        accuracy=accuracy,
-        gain_checked_up_to=checked,
-        low_frequency_limit=l_zero,
-        high_frequency_magnitude=m_inf,
-        approximation=paper_approximation(loop),
-        loop=loop,
-    )
+    return events
 
 
 def _crossing_magnitude(f: Factors, w: float) -> float:
@@ -386,12 +455,14 @@ def _crossing_magnitude(f: Factors, w: float) -> float:
     ``log |L0|`` carries the magnitude there.
     """
     x = np.array([w])
-    phase = float(f.phase(x)[0])
-    level = (2 * round((phase / _PI - 1.0) / 2.0) + 1) * _PI
+    level = cx.nearest_level(float(f.phase(x)[0]))
     rate = float(f.dphase(x)[0])
     log_mag = float(f.logmag(x)[0])
     if rate != 0.0:
         log_mag -= float(f.dlogmag(x)[0]) * cx.offset(f, w, level) / rate
+    if log_mag >= 709.0:
+        raise CannotAssessError(f"cannot assess: |L0| overflows (> 1e308) at the crossing "
+                                f"at Omega = {w:.6g}")
     return math.exp(log_mag)
 
 
@@ -406,30 +477,86 @@ def _crossing_accuracy(f: Factors, w: float) -> float:
     x = np.array([w])
     rate = abs(float(f.dphase(x)[0]))
     dw = float(f.phase_rounding(x)[0]) / rate if rate > 0.0 else math.inf
-    freq_err = max(dw / w, 2.0 * _EPS)
-    gain_err = abs(float(f.dlogmag(x)[0])) * dw + 4.0 * _EPS * max(1, f.roots.size)
+    freq_err = max(dw / w, 2.0 * tol.EPS)
+    gain_err = abs(float(f.dlogmag(x)[0])) * dw + 4.0 * tol.EPS * max(1, f.roots.size)
     return max(freq_err, gain_err)
 
 
-def _tail(f: Factors, w_hi: float, freqs: list[float]) -> tuple[list[float], float | None]:
-    """Crossings above ``w_hi`` for a loop with a delay, until the rest cannot matter.
+def tail_start(f: Factors) -> float:
+    """``w_star``: beyond it ``|L0|`` is monotone and the phase rate negative (delay).
 
-    Beyond ``w_star`` the magnitude is monotone and every crossing is clockwise, so
-    each later crossing only lowers the winding number. The search stops past
-    ``w_star`` once the winding number is negative for every gain above the last
-    crossing found (every larger gain is then unstable), or, when the magnitude
-    rises towards ``M = lim |L0| > 0``, at once (those crossings lie above ``1/M``,
-    where the neutral-type closed loop is unstable anyway).
+    ``|L0|^2`` is a ratio of polynomials, monotone beyond the largest real root of the
+    numerator of its derivative (:meth:`Factors.last_magnitude_turn`); the phase rate
+    is ``sum`` of the factors' rates ``- 2 pi tau``, negative once the increasing
+    factors' rates, bounded by :meth:`Factors.rate_negative_from`, fall below
+    ``2 pi tau``.
+    """
+    return f.rate_negative_from(1.01 * f.last_magnitude_turn())
 
-    Returns the crossings and None (complete), or the gain up to which the
-    intervals are exact if the window budget ran out.
+
+def delay_tail(
+    f: Factors,
+    w_from: float,
+    w_star: float,
+    freqs: list[float],
+    budget: cx.Budget | None = None,
+) -> tuple[list[float], float | None]:
+    """Crossings above ``w_from`` of a loop with a delay, up to the one that settles it.
+
+    Parameters
+    ----------
+    f : Factors
+        The loop (``tau > 0``).
+    w_from : float
+        Where the search of ``freqs`` stopped.
+    w_star : float
+        :func:`tail_start`: beyond it ``|L0|`` is monotone and the phase decreasing.
+    freqs : list of float
+        The crossings below ``w_from``.
+    budget : Budget, optional
+        Work bound of the subdivision.
+
+    Returns
+    -------
+    crossings : list of float
+        The tail crossings that can matter.
+    checked : float or None
+        None when complete; else the gain up to which the intervals are exact (the
+        window budget :data:`~vibstab._tolerances.MAX_TAIL_WINDOWS` ran out first).
+
+    Notes
+    -----
+    The tail rule, and why it is exact. Write ``W(g)`` for the counter-clockwise
+    winding number of the locus about ``-1/g``; with a stable open loop the closed
+    loop has ``-W(g) >= 0`` unstable poles, so ``W(g) <= 0`` for every gain, and the
+    gain is stable exactly where ``W(g) = 0``. ``W`` changes only at the gains
+    ``1/|L0|`` of the crossings (by ``+-2``) and of the limits at 0 and infinity.
+
+    Beyond ``w_star`` the phase decreases, so every crossing there is clockwise
+    (``-2``), and ``|L0|`` is monotone:
+
+    * if ``|L0|`` *rises* towards ``M = lim |L0| > 0``, each tail crossing lies at a
+      gain above ``1/M``, where the neutral-type closed loop is unstable anyway: no
+      tail crossing can matter and the search stops at ``w_star``;
+    * if ``|L0|`` *falls*, the tail crossings' gains increase with frequency. Let
+      ``G`` be the largest gain of all events found so far. Once the cumulative
+      winding over all found events is negative at ``G``, every gain above ``G`` is
+      unstable: later events are tail crossings, each subtracts 2, so ``W`` stays
+      negative. The search stops there. It stops at the latest at the first tail
+      crossing whose gain exceeds every gain found before it: just below that gain
+      ``W = W_total <= 0`` (every earlier event counted), so just above it
+      ``W <= -2``. Below ``G`` every event has been found, so the intervals are
+      exact. In the usual case the earlier events end at ``W = 0`` and the first
+      tail crossing settles it: only the first crossing of the tail can matter.
+
+    Windows are ``4/tau`` wide past ``w_star`` (about 0.6 crossings each); below it
+    they grow geometrically, so an unbounded tail cannot hold the search.
     """
     out: list[float] = []
     m_inf = f.magnitude_at_infinity()
-    w_star = f.rate_negative_from(max(w_hi, 1.01 * f.last_magnitude_turn()))
     width = 4.0 / f.tau
-    a = w_hi
-    for _ in range(MAX_TAIL_WINDOWS):
+    a = w_from
+    for _ in range(tol.MAX_TAIL_WINDOWS):
         if a >= w_star:
             rising = float(f.dlogmag(np.array([a]))[0]) > 0.0
             if (rising and m_inf > 0.0) or (out and _unstable_beyond(f, freqs + out, m_inf)):
@@ -437,7 +564,9 @@ def _tail(f: Factors, w_hi: float, freqs: list[float]) -> tuple[list[float], flo
         b = a + max(width, 0.25 * a) if a < w_star else a + width
         if a < w_star < b:
             b = w_star
-        cx._search(f, a, b, out)
+        if not math.isfinite(b) or b <= a:
+            break
+        cx.search(f, a, b, out, None, budget)
         a = b
     bound = max(float(np.exp(f.logmag(np.array([a]))[0])), f.magnitude_bound_above(a))
     return out, 1.0 / bound
@@ -465,7 +594,7 @@ def _unstable_beyond(f: Factors, freqs: list[float], m_inf: float) -> bool:
     return total < 0.0
 
 
-def _rational_tail(f: Factors, w_hi: float) -> list[float]:
+def _rational_tail(f: Factors, w_hi: float, budget: cx.Budget | None = None) -> list[float]:
     """Crossings above ``w_hi`` of a rational loop, by the exact phase limit at infinity."""
     out: list[float] = []
     ph_inf = f.phase_at_infinity()
@@ -473,8 +602,8 @@ def _rational_tail(f: Factors, w_hi: float) -> list[float]:
     for _ in range(60):
         pa = float(f.phase(np.array([a]))[0])
         lo, hi = f.phase_range(a, math.inf, pa, ph_inf)
-        if not [lev for lev in cx._levels(lo, hi) if abs(lev - ph_inf) > 1e-12]:
+        if not [lev for lev in cx.odd_levels(lo, hi) if abs(lev - ph_inf) > tol.LEVEL_RTOL]:
             break
-        cx._search(f, a, 10.0 * a, out)
+        cx.search(f, a, 10.0 * a, out, None, budget)
         a *= 10.0
     return out

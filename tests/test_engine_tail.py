@@ -1,0 +1,96 @@
+"""The delay tail rule and the work bounds of the one crossing search (issues 8, 10)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import vibstab as vs
+from vibstab import _crossings as cx
+from vibstab.errors import CannotAssessError
+from vibstab.limits import loop_factors, tail_start
+
+# Reference values computed with the engine BEFORE the tail rule (commit e2fbabe, which
+# enumerated every crossing up to max(10 max|root|, 2/tau): 22,647, 10,004 and 11,793
+# crossings, 15 to 23 s each on one core), by /tmp/eng/ref.py:
+#   r = vs.stability_limits(loop); repr(r.max_gain), repr(r.critical_frequency), ...
+TAIL_CASES = [
+    # (loop, max_gain, critical_frequency, first crossing frequencies)
+    (vs.make_loop("acceleration", 1.964e-4, lowpass=[3693.2], delay=0.6131),
+     0.0006012289445489419, 1.000227703879278,
+     [1.000227703879278, 2.446461020569272, 4.077378246651883, 5.7083107233329455,
+      7.339247107677776]),
+    (vs.make_loop("velocity", 0.05, highpass=1, alpha=10.0, lowpass=[20.0], delay=50.0),
+     0.05117779508387183, 0.9907477327617842,
+     [0.01938137072671855, 0.03880323946641604, 0.05829216914386416, 0.0778569402823435,
+      0.09749354910357928]),
+    (vs.make_loop("velocity", 0.0022, lowpass=[620.8, 908.9], delay=1.297),
+     0.006457303351058016, 1.0060893923039371,
+     [0.5775973795480985, 1.0060893923039371, 1.7346616576941722, 2.505205531899537,
+      3.2758845596222392]),
+]
+
+
+@pytest.mark.parametrize(("loop", "max_gain", "crit", "first"), TAIL_CASES)
+def test_tail_rule_keeps_the_answers(loop: vs.Loop, max_gain: float, crit: float,
+                                     first: list[float]) -> None:
+    lim = vs.stability_limits(loop)
+    assert lim.max_gain == pytest.approx(max_gain, rel=1e-12)
+    assert lim.critical_frequency == pytest.approx(crit, rel=1e-12)
+    assert lim.stable_gain_intervals[0][0] == 0.0
+    assert lim.stable_gain_intervals[0][1] == pytest.approx(max_gain, rel=1e-12)
+    assert len(lim.stable_gain_intervals) == 1 and lim.gain_checked_up_to is None
+    # the crossings found are the old ones, and the search stopped early in the tail
+    got = [c.frequency for c in lim.crossings[: len(first)]]
+    assert got == pytest.approx(first, rel=1e-12)
+    assert len(lim.crossings) < 100
+    # every crossing past the tail start is clockwise
+    w_star = tail_start(loop_factors(loop))
+    assert all(c.direction == -1 for c in lim.crossings if c.frequency > w_star)
+
+
+def test_tail_rule_agrees_with_full_enumeration_on_random_delay_loops() -> None:
+    # the crossings past the stop point cannot change the answer: enumerate them up to
+    # a large frequency by the same subdivision and sweep the winding number again
+    rng = np.random.default_rng(8)
+    for _ in range(8):
+        fb = str(rng.choice(["acceleration", "velocity", "displacement"]))
+        loop = vs.make_loop(fb, float(10 ** rng.uniform(-3, -0.5)),  # type: ignore[arg-type]
+                            highpass=int(rng.integers(0, 3)), alpha=float(10 ** rng.uniform(-1, 2)),
+                            lowpass=[float(10 ** rng.uniform(0, 2))],
+                            delay=float(10 ** rng.uniform(-2, 0.0)))
+        lim = vs.stability_limits(loop)
+        f = loop_factors(loop)
+        w_top = 3.0 * max(10.0 * float(f.scales().max()), 2.0 / f.tau)
+        freqs = cx.low_tail_crossings(f, 1e-4 * float(f.scales().min()))
+        freqs += cx.bracketed_crossings(f, 1e-4 * float(f.scales().min()), w_top)
+        from vibstab.limits import crossing_events, limit_events, sweep_winding
+
+        _, events, _ = crossing_events(f, freqs)
+        intervals, max_gain, _ = sweep_winding(events + limit_events(f), None)
+        assert lim.max_gain == pytest.approx(max_gain, rel=1e-12)
+        top = 1.0 / float(np.exp(f.logmag(np.array([w_top]))[0]))
+        for (a, b), (c, d) in zip(lim.stable_gain_intervals, intervals, strict=False):
+            assert a == pytest.approx(c, rel=1e-12)
+            if b is not None and b < top:
+                assert b == pytest.approx(d, rel=1e-12)
+
+
+def test_crossing_budget_gives_cannot_assess() -> None:
+    f = loop_factors(vs.make_loop("acceleration", 0.05, delay=50.0))
+    with pytest.raises(CannotAssessError, match="crossings"):
+        cx.bracketed_crossings(f, 1e-3, 10.0, cx.Budget(crossings=20))
+    with pytest.raises(CannotAssessError, match="intervals"):
+        cx.bracketed_crossings(f, 1e-3, 10.0, cx.Budget(intervals=5))
+    # a budget large enough gives the same crossings as no budget
+    assert (cx.bracketed_crossings(f, 1e-3, 10.0, cx.Budget())
+            == cx.bracketed_crossings(f, 1e-3, 10.0))
+
+
+def test_levels() -> None:
+    assert cx.odd_levels(0.0, 3 * math.pi) == [math.pi, 3 * math.pi]
+    assert cx.levels_crossed(math.pi, 3.5 * math.pi) == [3 * math.pi]  # start excluded
+    assert cx.levels_crossed(3.5 * math.pi, math.pi) == [math.pi, 3 * math.pi]
+    assert cx.nearest_level(-2.9) == -math.pi
