@@ -92,7 +92,7 @@ def test_header_only_and_single_row(tmp_path: Path) -> None:
 
 
 def test_missing_file(tmp_path: Path) -> None:
-    with pytest.raises(ResponseFileError, match=r"nothere\.csv: cannot read"):
+    with pytest.raises(ResponseFileError, match=r"response file '.*nothere\.csv' not found"):
         read_response(tmp_path / "nothere.csv")
 
 

@@ -55,13 +55,19 @@ def test_mobility_is_eq2_and_its_relatives(zeta):
     np.testing.assert_allclose(p.mobility(W), 2j * zeta * W * p.receptance(W), rtol=1e-15)
 
 
-@pytest.mark.parametrize("bad", [0.0, -0.1, math.inf, math.nan])
-def test_zeta_not_positive_is_rejected_saying_why(bad):
+@pytest.mark.parametrize(("bad", "why"), [(0.0, "imaginary axis"), (-0.1, "unstable")])
+def test_zeta_not_positive_is_rejected_saying_why(bad, why):
     with pytest.raises(vs.ParameterError) as exc:
         vs.Plant(bad)
     msg = str(exc.value)
     assert "zeta" in msg and "> 0" in msg
-    assert "Nyquist" in msg and "imaginary axis" in msg
+    assert "Nyquist" in msg and why in msg
+
+
+@pytest.mark.parametrize("bad", [math.inf, math.nan, 1e30, 1e-9])
+def test_zeta_outside_its_domain_names_the_range(bad):
+    with pytest.raises(vs.ParameterError, match=r"zeta must be a number in \[1e-06, 1000\]"):
+        vs.Plant(bad)
 
 
 def test_physical_plant_needs_all_three():

@@ -74,7 +74,7 @@ def test_analyse_cannot_assess(capsys: pytest.CaptureFixture[str], tmp_path: Pat
 
 
 def test_analyse_bad_inputs(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    _fails(capsys, ["analyse", str(tmp_path / "none.toml")], "none.toml: cannot read")
+    _fails(capsys, ["analyse", str(tmp_path / "none.toml")], "none.toml' not found")
     (tmp_path / "bad.toml").write_text("[plant]\nmass_kg = 0\n[sensor]\nquantity='velocity'\n")
     _fails(capsys, ["analyse", str(tmp_path / "bad.toml")], "bad.toml: [plant] mass_kg")
     (tmp_path / "amp.csv").write_text("frequency_hz,real,imag\n1,1,0\n2,x,0\n")
@@ -106,7 +106,7 @@ def test_fit_text_with_delay(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_fit_bad_inputs(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    _fails(capsys, ["fit", str(tmp_path / "none.csv")], "none.csv: cannot read")
+    _fails(capsys, ["fit", str(tmp_path / "none.csv")], "none.csv' not found")
     (tmp_path / "e.csv").write_text("# synthetic\n")
     _fails(capsys, ["fit", str(tmp_path / "e.csv")], "e.csv: the file is empty")
     (tmp_path / "d.csv").write_text("frequency_hz,real,imag\n1,1,0\n2,1,0\n1.5,1,0\n")

@@ -99,7 +99,7 @@ den = [0.001, 1.0]
 
 BAD = [
     ("[plant]\nmass_kg = -1\nstiffness_n_per_m = 1\ndamping_ns_per_m = 1\n"
-     "[sensor]\nquantity = 'velocity'\n", "[plant] mass_kg must be a finite number > 0"),
+     "[sensor]\nquantity = 'velocity'\n", "[plant] mass_kg must be a number in [1e-09, 1e+09]"),
     ("[plant]\nmass_kg = 1\n[sensor]\nquantity = 'velocity'\n",
      "stiffness_n_per_m, damping_ns_per_m"),
     ("[plant]\nmass_kg = 1\nstiffness_n_per_m = 1\ndamping_ns_per_m = 1\n"
@@ -107,7 +107,7 @@ BAD = [
      "[sensor] quantity must be one of acceleration, velocity, displacement"),
     ("[plant]\nmass_kg = 1\nstiffness_n_per_m = 1\ndamping_ns_per_m = 1\n"
      "[sensor]\nquantity = 'velocity'\n[[chain]]\ntype = 'lowpass'\ncorner_hz = 0\n",
-     "[[chain]] no. 1 (type = lowpass) corner_hz must be a finite number > 0 (got 0)"),
+     "[[chain]] no. 1 (type = lowpass) corner_hz must be a number in [1e-09, 1e+12] (got 0)"),
     ("[plant]\nmass_kg = 1\nstiffness_n_per_m = 1\ndamping_ns_per_m = 1\n"
      "[sensor]\nquantity = 'velocity'\n[[chain]]\ntype = 'lowpass'\ncorner = 5\n",
      "key 'corner'"),
@@ -116,13 +116,13 @@ BAD = [
      "[[chain]] no. 1 type must be one of highpass"),
     ("[plant]\nmass_kg = 1\nstiffness_n_per_m = 1\ndamping_ns_per_m = 1\n"
      "[sensor]\nquantity = 'velocity'\n[[chain]]\ntype = 'delay'\nseconds = -1\n",
-     "seconds must be a finite number >= 0"),
+     "seconds must be 0 or a number in [1e-15, 1e+06]"),
     ("[plant]\nmass_kg = 1\nstiffness_n_per_m = 1\ndamping_ns_per_m = 1\n"
      "[sensor]\nquantity = 'displacement'\n[[chain]]\ntype = 'integrator'\ncorner_hz = 1\n",
      "integrators must be at most 0 with a displacement sensor"),
     ("[plant]\nmass_kg = 1\n[[plant.mounts]]\ncount = 0\nstiffness_n_per_m = 1\n"
      "damping_ns_per_m = 1\n[sensor]\nquantity = 'velocity'\n",
-     "[[plant.mounts]] no. 1 count must be an integer >= 1"),
+     "[[plant.mounts]] no. 1 count must be an integer in [1, 1000]"),
     ("[plant]\nmass_kg = 1\nstiffness_n_per_m = 1\ndamping_ns_per_m = 1\n"
      "[sensor]\nquantity = 'velocity'\n[analysis]\nband_hz = [10, 1]\n",
      "[analysis] band_hz must be [low, high]"),
@@ -141,7 +141,7 @@ def test_validation_names_file_key_and_range(tmp_path: Path, text: str, words: s
 
 
 def test_unreadable_and_invalid_toml(tmp_path: Path) -> None:
-    with pytest.raises(RigFileError, match=r"missing\.toml: cannot read"):
+    with pytest.raises(RigFileError, match=r"rig file '.*missing\.toml' not found"):
         load_rig(tmp_path / "missing.toml")
     with pytest.raises(RigFileError, match=r"bad\.toml: not valid TOML"):
         load_rig(_rig(tmp_path, "[plant\nmass_kg = 1", "bad.toml"))

@@ -79,10 +79,25 @@ class Block:
         return type(self).__name__
 
 
-def _hz_to_ratio(name: str, corner_hz: float, natural_frequency_hz: float) -> float:
-    f = v.positive(name, corner_hz)
+def _hz_to_ratio(name: str, corner_hz: float, natural_frequency_hz: float, key: str) -> float:
+    """``f_c / f_n``, with the corner checked so that ``key`` (alpha or beta) is in its domain.
+
+    The message names the corner as given, with the range of corners in Hz that the
+    plant's natural frequency allows.
+    """
+    f = v.in_domain("corner_hz", corner_hz, name)
     fn = v.positive("natural_frequency_hz", natural_frequency_hz)
-    return f / fn
+    ratio = f / fn
+    d = v.DOMAINS[key]
+    value = 1.0 / ratio if key == "alpha" else ratio
+    if not (math.isfinite(value) and d.contains(value)):
+        lo, hi = (fn / d.high, fn / d.low) if key == "alpha" else (fn * d.low, fn * d.high)
+        raise ParameterError(
+            name, corner_hz, f"a corner in [{lo:.6g}, {hi:.6g}] Hz",
+            f"with f_n = {fn:.6g} Hz it gives {key} = {value:.6g}, outside "
+            f"[{d.low:g}, {d.high:g}]",
+        )
+    return ratio
 
 
 @dataclass(frozen=True)
@@ -92,18 +107,24 @@ class HighPass(Block):
     Parameters
     ----------
     alpha : float
-        ``omega_n / omega_c``, the natural frequency over the -3 dB corner, > 0.
+        ``omega_n / omega_c``, the natural frequency over the -3 dB corner, in
+        ``[1e-6, 1e8]`` (:data:`vibstab._validate.DOMAINS`).
     """
 
     alpha: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "alpha", v.positive("alpha", self.alpha))
+        object.__setattr__(self, "alpha", v.in_domain("alpha", self.alpha))
 
     @classmethod
-    def from_corner_hz(cls, corner_hz: float, natural_frequency_hz: float) -> HighPass:
-        """Build from a corner frequency in Hz and the plant's natural frequency in Hz."""
-        return cls(alpha=1.0 / _hz_to_ratio("corner_hz", corner_hz, natural_frequency_hz))
+    def from_corner_hz(
+        cls, corner_hz: float, natural_frequency_hz: float, *, name: str = "corner_hz"
+    ) -> HighPass:
+        """Build from a corner frequency in Hz and the plant's natural frequency in Hz.
+
+        ``name`` is the name of the corner in error messages.
+        """
+        return cls(alpha=1.0 / _hz_to_ratio(name, corner_hz, natural_frequency_hz, "alpha"))
 
     def zeros(self) -> ComplexArray:  # noqa: D102
         return np.zeros(1, dtype=complex)
@@ -138,18 +159,24 @@ class LowPass(Block):
     Parameters
     ----------
     beta : float
-        ``omega_lp / omega_n``, the corner over the natural frequency, > 0.
+        ``omega_lp / omega_n``, the corner over the natural frequency, in
+        ``[1e-6, 1e8]`` (:data:`vibstab._validate.DOMAINS`).
     """
 
     beta: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "beta", v.positive("beta", self.beta))
+        object.__setattr__(self, "beta", v.in_domain("beta", self.beta))
 
     @classmethod
-    def from_corner_hz(cls, corner_hz: float, natural_frequency_hz: float) -> LowPass:
-        """Build from a corner frequency in Hz and the plant's natural frequency in Hz."""
-        return cls(beta=_hz_to_ratio("corner_hz", corner_hz, natural_frequency_hz))
+    def from_corner_hz(
+        cls, corner_hz: float, natural_frequency_hz: float, *, name: str = "corner_hz"
+    ) -> LowPass:
+        """Build from a corner frequency in Hz and the plant's natural frequency in Hz.
+
+        ``name`` is the name of the corner in error messages.
+        """
+        return cls(beta=_hz_to_ratio(name, corner_hz, natural_frequency_hz, "beta"))
 
     def poles(self) -> ComplexArray:  # noqa: D102
         return np.array([complex(-self.beta, 0.0)])
@@ -168,22 +195,34 @@ class Delay(Block):
     Parameters
     ----------
     tau : float
-        ``T / T_n``: the delay over the natural period, >= 0.
+        ``T / T_n``: the delay over the natural period, 0 or in ``[1e-9, 100]``
+        (:data:`vibstab._validate.DOMAINS`).
     """
 
     tau: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "tau", v.nonnegative("tau", self.tau))
+        object.__setattr__(self, "tau", v.in_domain("tau", self.tau))
 
     def delay_tau(self) -> float:  # noqa: D102
         return self.tau
 
     @classmethod
     def from_seconds(cls, seconds: float, natural_frequency_hz: float) -> Delay:
-        """Build from a delay in seconds and the plant's natural frequency in Hz."""
-        t = v.nonnegative("delay_s", seconds)
+        """Build from a delay in seconds and the plant's natural frequency in Hz.
+
+        The delay is checked as given, then ``tau = T f_n`` against its domain.
+        """
+        t = v.in_domain("delay_s", seconds)
         fn = v.positive("natural_frequency_hz", natural_frequency_hz)
+        d = v.DOMAINS["tau"]
+        if not d.contains(t * fn):
+            raise ParameterError(
+                "delay_s", seconds,
+                f"0 or a delay in [{d.low / fn:.6g}, {d.high / fn:.6g}] s",
+                f"with f_n = {fn:.6g} Hz it gives tau = T f_n = {t * fn:.6g}, outside "
+                f"[{d.low:g}, {d.high:g}]",
+            )
         return cls(tau=t * fn)
 
     def label(self) -> str:  # noqa: D102
@@ -231,6 +270,8 @@ class Rational(Block):
                 f"denominator degree {den.size - 1}); the loop must be proper"
             )
         poles = np.roots(den).astype(complex)
+        if not np.all(np.isfinite(poles)):
+            raise ParameterError("den", self.den, "coefficients whose roots are finite")
         if np.any(poles.real >= 0.0):
             bad = ", ".join(f"{q:.6g}" for q in poles[poles.real >= 0.0])
             raise ModelError(
@@ -264,10 +305,17 @@ class Rational(Block):
         n = _trim(num, "num")
         d = _trim(den, "den")
         # s = wn p: coefficient of p^k is a_k wn^k
-        n_p = n * wn ** np.arange(n.size - 1, -1, -1)
-        d_p = d * wn ** np.arange(d.size - 1, -1, -1)
-        scale = d_p[0]
-        return cls(num=n_p / scale, den=d_p / scale)
+        with np.errstate(over="ignore", invalid="ignore"):
+            n_p = n * wn ** np.arange(n.size - 1, -1, -1)
+            d_p = d * wn ** np.arange(d.size - 1, -1, -1)
+            scale = d_p[0]
+            num_p, den_p = n_p / scale, d_p / scale
+        if not (np.all(np.isfinite(num_p)) and np.all(np.isfinite(den_p))):
+            raise ParameterError(
+                "num, den", (tuple(n), tuple(d)),
+                "coefficients that stay finite once scaled to p = s / omega_n",
+            )
+        return cls(num=num_p, den=den_p)
 
     @classmethod
     def from_lti(cls, system: Any, natural_frequency_hz: float | None = None) -> Rational:

@@ -37,6 +37,38 @@ class ParameterError(VibstabError):
         super().__init__(message)
 
 
+class MissingParameterError(ParameterError):
+    """A required parameter is absent.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, as the user wrote it.
+    reason : str, optional
+        When or why it is needed.
+
+    Examples
+    --------
+    >>> str(MissingParameterError("alpha", "needed with highpass"))
+    'alpha must be given: needed with highpass'
+    """
+
+    def __init__(self, name: str, reason: str = "") -> None:
+        self.name = name
+        self.value = None
+        self.allowed = "given"
+        self.reason = reason
+        VibstabError.__init__(self, f"{name} must be given" + (f": {reason}" if reason else ""))
+
+
+class UsageError(VibstabError):
+    """Options or keys that cannot be used together, or are used in the wrong place.
+
+    The message is the whole sentence, for example ``"--gain-si must be left out
+    when --gain is given"``.
+    """
+
+
 class ModelError(VibstabError):
     """A model is well formed but outside what the analysis supports.
 

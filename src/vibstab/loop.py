@@ -21,7 +21,7 @@ import numpy as np
 from . import _validate as v
 from ._types import GAIN_UNITS, QUANTITIES, SI_UNITS, ArrayLike, ComplexArray, FloatArray, Quantity
 from .blocks import Block
-from .errors import ModelError, ParameterError
+from .errors import MissingParameterError, ModelError, ParameterError, UsageError
 from .plant import Plant
 
 _BASE_ZEROS = {"acceleration": 2, "velocity": 1, "displacement": 0}
@@ -217,10 +217,12 @@ def make_loop(
     highpass: int = 0,
     alpha: float | None = None,
     alphas: Iterable[float] | None = None,
-    lowpass: Iterable[float] = (),
+    lowpass: Iterable[float] | float = (),
     delay: float = 0.0,
 ) -> Loop:
     """Build one of the paper's set-ups in one line (non-dimensional).
+
+    Every value is checked against its domain (:data:`vibstab._validate.DOMAINS`).
 
     Parameters
     ----------
@@ -246,21 +248,41 @@ def make_loop(
     """
     from .blocks import Delay, HighPass, LowPass
 
+    v.choice("feedback", feedback, QUANTITIES)
+    plant = Plant(zeta)
     blocks: list[Block] = []
     if alphas is not None:
         if highpass or alpha is not None:
-            raise ParameterError("alphas", alphas, "given alone, not with highpass and alpha")
-        blocks.extend(HighPass(a) for a in alphas)
+            raise UsageError("alphas must be given alone, not with highpass and alpha")
+        blocks.extend(HighPass(a) for a in _values("alphas", alphas))
     elif highpass:
-        if isinstance(highpass, bool) or not isinstance(highpass, int | np.integer) or highpass < 0:
-            raise ParameterError("highpass", highpass, "an integer >= 0")
+        if isinstance(highpass, bool) or not isinstance(highpass, int | np.integer):
+            raise ParameterError("highpass", highpass, v.DOMAINS["filter_count"].allowed())
+        n = v.count_in_domain("filter_count", highpass, "highpass")
         if alpha is None:
-            raise ParameterError("alpha", alpha, "a finite number > 0", "needed with highpass")
-        blocks.extend(HighPass(alpha) for _ in range(int(highpass)))
-    blocks.extend(LowPass(b) for b in lowpass)
-    if v.nonnegative("delay", delay) > 0.0:
+            raise MissingParameterError("alpha", "needed with highpass")
+        blocks.extend(HighPass(alpha) for _ in range(n))
+    blocks.extend(LowPass(b) for b in _values("lowpass", lowpass))
+    if v.in_domain("tau", delay, "delay") > 0.0:
         blocks.append(Delay(delay))
-    return Loop(Plant(zeta), feedback, tuple(blocks))
+    return Loop(plant, feedback, tuple(blocks))
+
+
+def _values(name: str, values: Iterable[float] | float) -> list[float]:
+    """A list of filter parameters from a sequence or a single number, at most a domain's worth.
+
+    A single number is one filter; a string, a mapping or a sequence longer than the
+    ``filter_count`` domain is refused.
+    """
+    if isinstance(values, int | float | np.number) and not isinstance(values, bool):
+        return [float(values)]
+    if isinstance(values, str | bytes | dict) or not isinstance(values, Iterable):
+        raise ParameterError(name, values, "a number or a sequence of numbers")
+    out = list(values)
+    limit = int(v.DOMAINS["filter_count"].high)
+    if len(out) > limit:
+        raise ParameterError(f"len({name})", len(out), f"at most {limit} filters")
+    return out
 
 
 def make_physical_loop(
@@ -269,11 +291,16 @@ def make_physical_loop(
     stiffness_n_per_m: float,
     damping_ns_per_m: float,
     *,
-    highpass_hz: Iterable[float] = (),
-    lowpass_hz: Iterable[float] = (),
+    highpass_hz: Iterable[float] | float = (),
+    lowpass_hz: Iterable[float] | float = (),
     delay_s: float = 0.0,
 ) -> Loop:
     """Build a loop from SI quantities: a rig with first-order filters and a delay.
+
+    ``highpass_hz`` and ``lowpass_hz`` are corners in Hz, one filter each (a single
+    number is one filter). Every value is checked against its domain as given
+    (:data:`vibstab._validate.DOMAINS`); a corner or delay whose normalised value
+    (``alpha``, ``beta``, ``tau``) falls outside its domain is reported in Hz or s.
 
     Examples
     --------
@@ -286,11 +313,16 @@ def make_physical_loop(
     """
     from .blocks import Delay, HighPass, LowPass
 
+    v.choice("feedback", feedback, QUANTITIES)
     plant = Plant.physical(mass_kg, stiffness_n_per_m, damping_ns_per_m)
     fn = plant.natural_frequency_hz
-    blocks: list[Block] = [HighPass.from_corner_hz(f, fn) for f in highpass_hz]
-    blocks.extend(LowPass.from_corner_hz(f, fn) for f in lowpass_hz)
-    if v.nonnegative("delay_s", delay_s) > 0.0:
+    blocks: list[Block] = [
+        HighPass.from_corner_hz(f, fn, name=f"highpass_hz[{i}]")
+        for i, f in enumerate(_values("highpass_hz", highpass_hz))
+    ]
+    blocks.extend(LowPass.from_corner_hz(f, fn, name=f"lowpass_hz[{i}]")
+                  for i, f in enumerate(_values("lowpass_hz", lowpass_hz)))
+    if v.in_domain("delay_s", delay_s) > 0.0:
         blocks.append(Delay.from_seconds(delay_s, fn))
     return Loop(plant, feedback, tuple(blocks))
 

@@ -95,7 +95,7 @@ def margins(loop: Loop, gain: float, limits: StabilityLimits | None = None) -> M
     >>> m.stable, m.gain_margin > 1
     (True, True)
     """
-    g = v.positive("gain", gain)
+    g = v.in_domain("gain", gain)
     lim = limits if limits is not None else stability_limits(loop)
     f = _factors(loop)
     stable = lim.is_stable(g)

@@ -27,8 +27,9 @@ class Plant:
     Parameters
     ----------
     zeta : float
-        Damping ratio ``c / (2 sqrt(k m))``, > 0. The Nyquist argument used by
-        vibstab needs a stable open loop, so an undamped plant is rejected.
+        Damping ratio ``c / (2 sqrt(k m))``, in ``[1e-6, 1e3]`` (the domain of
+        :data:`vibstab._validate.DOMAINS`). The Nyquist argument used by vibstab
+        needs a stable open loop, so an undamped plant is rejected.
     mass_kg, stiffness_n_per_m, damping_ns_per_m : float, optional
         The physical parameters. Give all three with :meth:`physical`; ``zeta`` is
         then derived from them.
@@ -48,15 +49,7 @@ class Plant:
     damping_ns_per_m: float | None = None
 
     def __post_init__(self) -> None:
-        zeta = v.as_float("zeta", self.zeta)
-        if not (math.isfinite(zeta) and zeta > 0.0):
-            raise ParameterError(
-                "zeta",
-                self.zeta,
-                "a finite number > 0",
-                "with zeta = 0 the open loop has poles on the imaginary axis and the "
-                "Nyquist stability argument does not apply",
-            )
+        zeta = v.in_domain("zeta", self.zeta)
         object.__setattr__(self, "zeta", zeta)
         given = [
             x is not None for x in (self.mass_kg, self.stiffness_n_per_m, self.damping_ns_per_m)
@@ -72,12 +65,19 @@ class Plant:
     def physical(
         cls, mass_kg: float, stiffness_n_per_m: float, damping_ns_per_m: float
     ) -> Plant:
-        """Build a plant from its mass (kg), stiffness (N/m) and damping (N s/m)."""
-        m = v.positive("mass_kg", mass_kg)
-        k = v.positive("stiffness_n_per_m", stiffness_n_per_m)
-        c = v.positive("damping_ns_per_m", damping_ns_per_m)
-        return cls(zeta=c / (2.0 * math.sqrt(k * m)), mass_kg=m, stiffness_n_per_m=k,
-                   damping_ns_per_m=c)
+        """Build a plant from its mass (kg), stiffness (N/m) and damping (N s/m).
+
+        Each input is checked against its domain (:data:`vibstab._validate.DOMAINS`)
+        as given, before ``zeta = c / (2 sqrt(k m))`` is derived; a ``zeta`` outside
+        its domain is reported against the three inputs.
+        """
+        m = v.in_domain("mass_kg", mass_kg)
+        k = v.in_domain("stiffness_n_per_m", stiffness_n_per_m)
+        c = v.in_domain("damping_ns_per_m", damping_ns_per_m)
+        zeta = c / (2.0 * math.sqrt(k) * math.sqrt(m))
+        v.derived("zeta", zeta, "mass_kg, stiffness_n_per_m, damping_ns_per_m",
+                  (mass_kg, stiffness_n_per_m, damping_ns_per_m), "zeta = c / (2 sqrt(k m))")
+        return cls(zeta=zeta, mass_kg=m, stiffness_n_per_m=k, damping_ns_per_m=c)
 
     @property
     def is_physical(self) -> bool:

@@ -2,31 +2,81 @@
 
 Each subcommand lives in a module ``cmd_<name>.py`` of this package that defines
 ``register(subparsers)``; the module adds its parser and sets ``func`` to a
-function taking the parsed arguments and returning the exit status. Errors that
-bad input causes (:class:`~vibstab.errors.VibstabError`), and errors reading or
-writing the files named on the command line (:class:`OSError`), are printed as one
-line on stderr with exit status 2.
+function taking the parsed arguments and returning the exit status.
+
+Every failure that bad input causes is one line on stderr and exit status 2:
+
+* errors of the library (:class:`~vibstab.errors.VibstabError`);
+* unknown options, named with the closest known one;
+* files named on the command line that cannot be read or written (:class:`OSError`),
+  in one style: ``error: file 'x.csv' not found``;
+* a missing optional dependency (:class:`ModuleNotFoundError` of a package that an
+  extra of vibstab provides): ``error: needs the [map] extra ...: pip install
+  "vibstab[map]"``.
+
+A closed output pipe (``vibstab limit ... | head -1``) ends the command quietly
+with status 0, as Unix tools do.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
+import os
 import pkgutil
+import re
 import sys
 from collections.abc import Sequence
+from functools import cache
 from typing import NoReturn
 
 from ..errors import VibstabError
 
 EXIT_USAGE = 2
 
+_MODULE_ALIASES = {"distributed": "dask"}
+"""Import names whose distribution is named differently (import name -> requirement)."""
+_INTERNAL_EXTRAS = ("test", "docs")
+
 
 class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line on stderr and exit status 2."""
+    """An ArgumentParser whose errors are one line on stderr and exit status 2.
+
+    A leaf parser (a subcommand) names an unknown option before it complains
+    about missing required ones, with the closest known option as a hint.
+    """
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+    def parse_known_args(  # type: ignore[override]
+        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
+    ) -> tuple[argparse.Namespace, list[str]]:
+        if self._subparsers is None and args is not None:
+            bad = self._unknown_option(list(args))
+            if bad is not None:
+                known = [s for s in self._option_string_actions if s.startswith("--")]
+                close = difflib.get_close_matches(bad, known, n=1, cutoff=0.6)
+                hint = f" (did you mean {close[0]}?)" if close else ""
+                self.error(f"unrecognized argument {bad}{hint}")
+        return super().parse_known_args(args, namespace)
+
+    def _unknown_option(self, args: list[str]) -> str | None:
+        """The first ``--option`` in ``args`` that is neither known nor a unique prefix."""
+        known = [s for s in self._option_string_actions if s.startswith("--")]
+        for tok in args:
+            if tok == "--":
+                return None
+            if not tok.startswith("--") or len(tok) == 2:
+                continue
+            flag = tok.split("=", 1)[0]
+            if flag in self._option_string_actions:
+                continue
+            if self.allow_abbrev and sum(k.startswith(flag) for k in known) == 1:
+                continue
+            return flag
+        return None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -47,22 +97,117 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@cache
+def _extra_of_module() -> dict[str, str]:
+    """Top-level import name -> the user-facing extra of vibstab that provides it.
+
+    Read from the installed package's ``Requires-Dist`` metadata, so that a new
+    extra in ``pyproject.toml`` needs no change here.
+    """
+    from importlib import metadata
+
+    try:
+        reqs = metadata.metadata("vibstab").get_all("Requires-Dist") or []
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return {}
+    found: list[tuple[str, str]] = []
+    for req in reqs:
+        m = re.match(r"\s*([A-Za-z0-9_.\-]+)[^;]*;\s*extra\s*==\s*['\"]([^'\"]+)", req)
+        if m is None:
+            continue
+        dist, extra = m.group(1).lower().replace("-", "_"), m.group(2)
+        names = [dist, dist.removeprefix("python_")]
+        found += [(name, extra) for name in names]
+    out: dict[str, str] = {}
+    for name, extra in found:  # a user-facing extra first, test/docs only as a fallback
+        if extra not in _INTERNAL_EXTRAS:
+            out.setdefault(name, extra)
+    for name, extra in found:
+        out.setdefault(name, extra)
+    return out
+
+
+def missing_extra_message(exc: ModuleNotFoundError) -> str | None:
+    """The one-line message for a missing optional dependency, or None if it is not one.
+
+    Examples
+    --------
+    >>> missing_extra_message(ModuleNotFoundError("No module named 'xarray'", name="xarray"))
+    'needs the [map] extra (xarray is not installed): pip install "vibstab[map]"'
+    >>> missing_extra_message(ModuleNotFoundError("No module named 'nope'", name="nope")) is None
+    True
+    """
+    top = (exc.name or "").split(".")[0]
+    if not top:
+        return None
+    key = _MODULE_ALIASES.get(top.lower(), top.lower()).replace("-", "_")
+    extra = _extra_of_module().get(key)
+    if extra is None:
+        return None
+    return f'needs the [{extra}] extra ({top} is not installed): pip install "vibstab[{extra}]"'
+
+
+def _os_message(exc: OSError) -> str:
+    """One style for files named on the command line: what the user typed, then why."""
+    name = getattr(exc, "filename", None)
+    if name is None:
+        return str(exc.strerror or exc)
+    if isinstance(exc, FileNotFoundError):
+        return f"file '{name}' not found"
+    if isinstance(exc, IsADirectoryError):
+        return f"file '{name}' is a folder"
+    return f"file '{name}': {exc.strerror or exc}"
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null so that the interpreter's final flush cannot fail.
+
+    This is the recipe of the Python documentation for ``BrokenPipeError``
+    (the ``signal`` module, "Note on SIGPIPE").
+    """
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # captured or replaced stdout
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(sys.argv[1:] if argv is None else list(argv))
+    prefix = f"vibstab {args.command}: error:"
     try:
         status: int = args.func(args)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 0
     except VibstabError as exc:
-        print(f"vibstab {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{prefix} {_one_line(str(exc))}", file=sys.stderr)
         return EXIT_USAGE
     except OSError as exc:  # a file or folder named on the command line
-        where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
-        print(f"vibstab {args.command}: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        print(f"{prefix} {_one_line(_os_message(exc))}", file=sys.stderr)
+        return EXIT_USAGE
+    except ModuleNotFoundError as exc:
+        message = missing_extra_message(exc)
+        if message is None:
+            raise
+        print(f"{prefix} vibstab {args.command} {message}", file=sys.stderr)
         return EXIT_USAGE
     return status
+
+
+def _one_line(text: str) -> str:
+    """``text`` on one line (a TOML decoder's message may hold a newline)."""
+    return " ".join(text.split())
 
 
 def run() -> NoReturn:  # pragma: no cover - console-script entry point
     """Entry point of the console script."""
     sys.exit(main())
+
+
+__all__ = ["build_parser", "main", "missing_extra_message", "run"]

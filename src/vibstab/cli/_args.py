@@ -1,4 +1,8 @@
-"""Parsing helpers shared by the subcommands: numbers and lists with clear errors."""
+"""Parsing helpers shared by the subcommands: numbers and lists with clear errors.
+
+Values are checked as the user typed them, so that a message quotes the text of
+the option (``--zeta must be a number in [1e-06, 1000] (got '-0.05')``).
+"""
 
 from __future__ import annotations
 
@@ -7,28 +11,55 @@ from collections.abc import Callable
 from .. import _validate as v
 from ..errors import ParameterError
 
+Check = Callable[[str, object], float]
 
-def number(name: str, text: str | None, check: Callable[[str, object], float]) -> float | None:
+
+def domain(key: str) -> Check:
+    """A check against ``vibstab._validate.DOMAINS[key]``, for :func:`number` and friends.
+
+    Examples
+    --------
+    >>> number("--zeta", "0.05", domain("zeta"))
+    0.05
+    """
+
+    def check(name: str, value: object) -> float:
+        return v.in_domain(key, value, name)
+
+    return check
+
+
+def number(name: str, text: str | None, check: Check) -> float | None:
     """Parse ``text`` with ``check`` (for example :func:`vibstab._validate.positive`)."""
     if text is None:
         return None
     return check(name, text)
 
 
-def number_list(name: str, text: str | None, check: Callable[[str, object], float]) -> list[float]:
-    """Parse a comma-separated list of numbers, each checked by ``check``."""
+def number_list(
+    name: str, text: str | None, check: Check, *, max_items: int | None = None
+) -> list[float]:
+    """Parse a comma-separated list of numbers, each checked by ``check``.
+
+    ``max_items`` bounds the length of the list (default: the ``filter_count`` domain).
+    """
     if text is None:
         return []
     parts = [p.strip() for p in text.split(",")]
     if any(p == "" for p in parts):
         raise ParameterError(name, text, "a comma-separated list of numbers")
+    limit = int(v.DOMAINS["filter_count"].high) if max_items is None else max_items
+    if len(parts) > limit:
+        raise ParameterError(name, text, f"a list of at most {limit} numbers")
     return [check(name, p) for p in parts]
 
 
-def count(name: str, text: str | None) -> int | None:
-    """Parse a non-negative integer."""
+def count(name: str, text: str | None, key: str | None = None) -> int | None:
+    """Parse a non-negative integer; with ``key``, one in ``DOMAINS[key]``."""
     if text is None:
         return None
+    if key is not None:
+        return v.count_in_domain(key, text.strip(), name)
     try:
         n = int(text)
     except ValueError:

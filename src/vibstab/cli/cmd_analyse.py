@@ -8,7 +8,7 @@ import math
 from typing import Any
 
 from .. import _validate as v
-from ..errors import ParameterError
+from ..errors import ParameterError, UsageError
 from . import _args
 
 
@@ -58,17 +58,16 @@ def run(args: argparse.Namespace) -> int:
     from ..rig.csvfile import read_response
     from ..rig.rigfile import load_rig
 
-    gm = _args.number("--gain-margin-db", args.gain_margin_db, v.nonnegative)
+    gm = _args.number("--gain-margin-db", args.gain_margin_db, _args.domain("gain_margin_db"))
     band: tuple[float, float] | None = None
     if args.band_hz is not None:
-        vals = _args.number_list("--band-hz", args.band_hz, v.positive)
+        vals = _args.number_list("--band-hz", args.band_hz, _args.domain("frequency_hz"))
         if len(vals) != 2 or not vals[0] < vals[1]:
             raise ParameterError("--band-hz", args.band_hz, "LO,HI in Hz with 0 < LO < HI")
         band = (vals[0], vals[1])
     g_meas = _args.number("--measured-gain-si", args.measured_gain_si, v.positive)
     if g_meas is not None and args.measured_open_loop is None:
-        raise ParameterError("--measured-gain-si", args.measured_gain_si,
-                             "given with --measured-open-loop")
+        raise UsageError("--measured-gain-si must be used with --measured-open-loop")
     rig = load_rig(args.rig)
     a = analyse(rig, gm, band)
     comparison = None

@@ -25,8 +25,12 @@ from pathlib import Path
 import numpy as np
 
 from .._types import ArrayLike, ComplexArray, FloatArray
-from .errors import ResponseFileError
+from .._validate import DOMAINS
+from .errors import ResponseFileError, file_problem
 
+_DOMAIN_F = DOMAINS["frequency_hz"]
+_DOMAIN_DB = DOMAINS["magnitude_db"]
+_DOMAIN_MAG = DOMAINS["magnitude"]
 COMPLEX_COLUMNS = ("real", "imag")
 POLAR_COLUMNS = ("magnitude_db", "phase_deg")
 
@@ -102,8 +106,10 @@ def read_response(path: str | Path) -> FrequencyResponse:
     ------
     ResponseFileError
         If the file cannot be read, is empty, lacks a column, or a row holds a value
-        that is not a finite number, a frequency that is not > 0, or a frequency
-        that does not increase. The message names the file and the row.
+        that is not a finite number, a frequency that does not increase, or a value
+        outside its domain (:data:`vibstab._validate.DOMAINS`: ``frequency_hz``,
+        ``magnitude_db`` and ``magnitude`` for ``|real + j imag|``). The message names
+        the file and the row.
 
     Notes
     -----
@@ -112,9 +118,9 @@ def read_response(path: str | Path) -> FrequencyResponse:
     src = Path(path)
     try:
         text = src.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ResponseFileError(src, f"cannot read the file ({exc.__class__.__name__}: "
-                                f"{getattr(exc, 'strerror', None) or exc})") from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ResponseFileError(src, file_problem("response file", path, exc),
+                                whole=True) from None
     lines = text.splitlines()
     comments: list[str] = []
     i = 0
@@ -127,9 +133,15 @@ def read_response(path: str | Path) -> FrequencyResponse:
     header_row = i + 1
     header = [h.strip().lower() for h in next(csv.reader([lines[i]]))]
     if "frequency_hz" not in header:
-        raise ResponseFileError(src, f"missing column frequency_hz (found: {', '.join(header)}); "
+        hint = ""
+        if ";" in lines[i] or "\t" in lines[i]:
+            sep = "semicolons" if ";" in lines[i] else "tabs"
+            hint = (f"; the header is delimited by {sep}: vibstab reads comma-separated "
+                    "values with a decimal point (save the file as CSV with commas)")
+        found = ", ".join(header) if len(header) < 8 else ", ".join(header[:8]) + ", ..."
+        raise ResponseFileError(src, f"missing column frequency_hz (found: {found[:200]}); "
                                 "the columns are frequency_hz and either real, imag or "
-                                "magnitude_db, phase_deg", row=header_row)
+                                "magnitude_db, phase_deg" + hint, row=header_row)
     has_c = all(c in header for c in COMPLEX_COLUMNS)
     has_p = all(c in header for c in POLAR_COLUMNS)
     if has_c == has_p:
@@ -157,11 +169,20 @@ def read_response(path: str | Path) -> FrequencyResponse:
         if f <= 0.0:
             raise ResponseFileError(src, f"frequency_hz must be > 0 (got {f:g})", row=row,
                                     column="frequency_hz")
+        if has_c and x == 0.0 and y == 0.0:
+            raise ResponseFileError(src, "the response is zero (real = imag = 0)", row=row)
+        if not _DOMAIN_F.contains(f):
+            raise ResponseFileError(src, f"frequency_hz must be {_DOMAIN_F.allowed()} Hz "
+                                    f"(got {f:g})", row=row, column="frequency_hz")
+        if has_p and not _DOMAIN_DB.contains(x):
+            raise ResponseFileError(src, f"magnitude_db must be {_DOMAIN_DB.allowed()} dB "
+                                    f"(got {x:g})", row=row, column="magnitude_db")
+        if has_c and not _DOMAIN_MAG.contains(math.hypot(x, y)):
+            raise ResponseFileError(src, f"|real + j imag| must be {_DOMAIN_MAG.allowed()} "
+                                    f"(got {math.hypot(x, y):g})", row=row)
         if freqs and f <= freqs[-1]:
             raise ResponseFileError(src, f"frequency_hz is not increasing ({f:g} after "
                                     f"{freqs[-1]:g})", row=row, column="frequency_hz")
-        if has_c and x == 0.0 and y == 0.0:
-            raise ResponseFileError(src, "the response is zero (real = imag = 0)", row=row)
         freqs.append(f)
         a.append(x)
         b.append(y)

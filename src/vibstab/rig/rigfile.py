@@ -56,12 +56,12 @@ from typing import Any
 
 from .. import _validate as v
 from .._types import QUANTITIES, Quantity
-from ..blocks import Block, Delay, HighPass, LeakyIntegrator, LowPass, Rational
+from ..blocks import Block, Delay, HighPass, LeakyIntegrator, LowPass, Rational, _hz_to_ratio
 from ..errors import ParameterError, VibstabError
 from ..loop import Loop
 from ..plant import Plant
 from .csvfile import FrequencyResponse, read_response
-from .errors import RigFileError
+from .errors import ResponseFileError, RigFileError, file_problem
 from .measured import Measured
 
 CHAIN_KEYS: dict[str, tuple[str, ...]] = {
@@ -131,19 +131,25 @@ class ChainElement:
     normalise: bool = True
     max_magnitude_outside: float | None = None
 
-    def block(self, natural_frequency_hz: float) -> Block:
-        """The normalised block for a plant of natural frequency ``natural_frequency_hz``."""
+    def block(self, natural_frequency_hz: float, where: str = "corner_hz") -> Block:
+        """The normalised block for a plant of natural frequency ``natural_frequency_hz``.
+
+        ``where`` names the element's corner in error messages (a rig-file key): a
+        corner whose ratio to the natural frequency is outside the ``alpha`` or
+        ``beta`` domain is refused with the range of corners in Hz.
+        """
         fn = natural_frequency_hz
         t = self.type
         if t in ("highpass", "integrator", "lowpass"):
             assert self.corner_hz is not None
             if t == "highpass":
-                return HighPass.from_corner_hz(self.corner_hz, fn)
+                return HighPass.from_corner_hz(self.corner_hz, fn, name=where)
             if t == "integrator":
-                return LeakyIntegrator(alpha=fn / self.corner_hz)
-            return LowPass.from_corner_hz(self.corner_hz, fn)
+                return LeakyIntegrator.from_corner_hz(self.corner_hz, fn, name=where)
+            return LowPass.from_corner_hz(self.corner_hz, fn, name=where)
         if t in ("highpass2", "lowpass2"):
             assert self.corner_hz is not None and self.damping is not None
+            _hz_to_ratio(where, self.corner_hz, fn, "alpha" if t == "highpass2" else "beta")
             wc = 2.0 * math.pi * self.corner_hz
             den = (1.0, 2.0 * self.damping * wc, wc * wc)
             num = (1.0, 0.0, 0.0) if t == "highpass2" else (wc * wc,)
@@ -288,17 +294,14 @@ class _Reader:
                 raise self.err(f"{where}.{k}", None, "given (it is required)")
         return table
 
-    def positive(self, key: str, value: object) -> float:
+    def domain(self, domain: str, key: str, value: object) -> float:
+        """``value`` checked against ``DOMAINS[domain]``; the message names file and key."""
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.err(key, value, "a number")
         try:
-            return v.positive(key, value)
+            return v.in_domain(domain, value)
         except VibstabError:
-            raise self.err(key, value, "a finite number > 0") from None
-
-    def nonnegative(self, key: str, value: object) -> float:
-        try:
-            return v.nonnegative(key, value)
-        except VibstabError:
-            raise self.err(key, value, "a finite number >= 0") from None
+            raise self.err(key, value, v.DOMAINS[domain].allowed()) from None
 
     def coefficients(self, key: str, value: object) -> tuple[float, ...]:
         ok = isinstance(value, list) and value and all(
@@ -338,7 +341,7 @@ def parse_rig(data: dict[str, Any], source: str | Path = "<rig>",
                                      "analysis"), ("plant", "sensor"))
     plant = r.keys("[plant]", top["plant"], ("mass_kg", "mounts", "stiffness_n_per_m",
                                              "damping_ns_per_m"), ("mass_kg",))
-    mass = r.positive("[plant] mass_kg", plant["mass_kg"])
+    mass = r.domain("mass_kg", "[plant] mass_kg", plant["mass_kg"])
     mounts: list[Mount] = []
     direct = [k in plant for k in ("stiffness_n_per_m", "damping_ns_per_m")]
     if "mounts" in plant:
@@ -352,23 +355,29 @@ def parse_rig(data: dict[str, Any], source: str | Path = "<rig>",
             t = r.keys(where, mt, ("count", "stiffness_n_per_m", "damping_ns_per_m", "name"),
                        ("stiffness_n_per_m", "damping_ns_per_m"))
             count = t.get("count", 1)
-            if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-                raise r.err(f"{where} count", count, "an integer >= 1")
-            mounts.append(Mount(count, r.positive(f"{where} stiffness_n_per_m",
-                                                  t["stiffness_n_per_m"]),
-                                r.positive(f"{where} damping_ns_per_m", t["damping_ns_per_m"]),
+            if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 1000:
+                raise r.err(f"{where} count", count, "an integer in [1, 1000]")
+            mounts.append(Mount(count, r.domain("stiffness_n_per_m", f"{where} stiffness_n_per_m",
+                                                t["stiffness_n_per_m"]),
+                                r.domain("damping_ns_per_m", f"{where} damping_ns_per_m",
+                                         t["damping_ns_per_m"]),
                                 str(t.get("name", ""))))
         k = sum(m.count * m.stiffness_n_per_m for m in mounts)
         c = sum(m.count * m.damping_ns_per_m for m in mounts)
     elif all(direct):
-        k = r.positive("[plant] stiffness_n_per_m", plant["stiffness_n_per_m"])
-        c = r.positive("[plant] damping_ns_per_m", plant["damping_ns_per_m"])
+        k = r.domain("stiffness_n_per_m", "[plant] stiffness_n_per_m",
+                     plant["stiffness_n_per_m"])
+        c = r.domain("damping_ns_per_m", "[plant] damping_ns_per_m", plant["damping_ns_per_m"])
     else:
         raise r.err("[plant] stiffness_n_per_m, damping_ns_per_m", None,
                     "both given, or [[plant.mounts]] given instead")
+    try:
+        Plant.physical(mass, k, c)
+    except ParameterError as exc:
+        raise r.err("[plant]", (mass, k, c), f"a plant in the domains ({exc})") from None
     sensor_t = r.keys("[sensor]", top["sensor"], ("quantity", "name"), ("quantity",))
     q = sensor_t["quantity"]
-    if q not in QUANTITIES:
+    if not isinstance(q, str) or q not in QUANTITIES:
         raise r.err("[sensor] quantity", q, "one of " + ", ".join(QUANTITIES))
     chain_raw = top.get("chain", [])
     if not isinstance(chain_raw, list):
@@ -379,13 +388,13 @@ def parse_rig(data: dict[str, Any], source: str | Path = "<rig>",
     if "analysis" in top:
         an = r.keys("[analysis]", top["analysis"], ("gain_margin_db", "band_hz"))
         if "gain_margin_db" in an:
-            gm = r.nonnegative("[analysis] gain_margin_db", an["gain_margin_db"])
+            gm = r.domain("gain_margin_db", "[analysis] gain_margin_db", an["gain_margin_db"])
         if "band_hz" in an:
             b = an["band_hz"]
             if not (isinstance(b, list) and len(b) == 2):
                 raise r.err("[analysis] band_hz", b, "two frequencies [low, high] in Hz")
-            lo = r.positive("[analysis] band_hz[0]", b[0])
-            hi = r.positive("[analysis] band_hz[1]", b[1])
+            lo = r.domain("frequency_hz", "[analysis] band_hz[0]", b[0])
+            hi = r.domain("frequency_hz", "[analysis] band_hz[1]", b[1])
             if not lo < hi:
                 raise r.err("[analysis] band_hz", b, "[low, high] with 0 < low < high")
             band = (lo, hi)
@@ -401,8 +410,11 @@ def parse_rig(data: dict[str, Any], source: str | Path = "<rig>",
                     f"at most {n_max} with a {q} sensor (displacement is the last quantity)")
     fn = rig.natural_frequency_hz
     for i, e in enumerate(chain, start=1):
+        where = f"{r.fname}: [[chain]] no. {i} (type = {e.type})"
         try:
-            e.block(fn)
+            e.block(fn, where=f"{where} corner_hz")
+        except ParameterError:
+            raise
         except VibstabError as exc:
             raise r.err(f"[[chain]] no. {i} (type = {e.type})", e.label(),
                         f"a valid block ({exc})") from None
@@ -414,24 +426,28 @@ def _element(r: _Reader, i: int, e: object, base: Path) -> ChainElement:
     if not isinstance(e, dict):
         raise r.err(where, e, "a table")
     t = e.get("type")
-    if t not in CHAIN_KEYS:
+    if not isinstance(t, str) or t not in CHAIN_KEYS:
         raise r.err(f"{where} type", t, "one of " + ", ".join(CHAIN_KEYS))
     req = CHAIN_KEYS[t]
     r.keys(f"{where} (type = {t})", e, ("type", "name", *req, *_OPTIONAL.get(t, ())), req)
     name = str(e.get("name", ""))
     w = f"{where} (type = {t})"
     if t in ("highpass", "integrator", "lowpass"):
-        return ChainElement(t, name, corner_hz=r.positive(f"{w} corner_hz", e["corner_hz"]))
+        return ChainElement(t, name, corner_hz=r.domain("corner_hz", f"{w} corner_hz",
+                                                        e["corner_hz"]))
     if t in ("highpass2", "lowpass2"):
-        return ChainElement(t, name, corner_hz=r.positive(f"{w} corner_hz", e["corner_hz"]),
-                            damping=r.positive(f"{w} damping", e["damping"]))
+        return ChainElement(t, name,
+                            corner_hz=r.domain("corner_hz", f"{w} corner_hz", e["corner_hz"]),
+                            damping=r.domain("damping_2nd", f"{w} damping", e["damping"]))
     if t == "delay":
-        return ChainElement(t, name, seconds=r.nonnegative(f"{w} seconds", e["seconds"]))
+        return ChainElement(t, name, seconds=r.domain("delay_s", f"{w} seconds", e["seconds"]))
     if t == "rational":
         num = r.coefficients(f"{w} num", e["num"])
         den = r.coefficients(f"{w} den", e["den"])
         if len(num) > len(den):
             raise r.err(f"{w} num", list(num), "of degree <= that of den (a proper block)")
+        if len(den) > 21:
+            raise r.err(f"{w} den", list(den), "a polynomial of degree <= 20")
         return ChainElement(t, name, num=num, den=den)
     f = e["file"]
     if not isinstance(f, str) or not f:
@@ -441,10 +457,24 @@ def _element(r: _Reader, i: int, e: object, base: Path) -> ChainElement:
         raise r.err(f"{w} normalise", norm, "true or false")
     bound = e.get("max_magnitude_outside")
     if bound is not None:
-        bound = r.positive(f"{w} max_magnitude_outside", bound)
+        bound = r.domain("magnitude", f"{w} max_magnitude_outside", bound)
     path = Path(f) if Path(f).is_absolute() else base / f
-    return ChainElement(t, name or Path(f).stem, file=path, response=read_response(path),
+    try:
+        response = read_response(path)
+    except ResponseFileError as exc:
+        if not _is_file(path):
+            raise ResponseFileError(path, f"{r.fname}: {w} file: response file '{f}' not found "
+                                    f"(looked in {path.parent})", whole=True) from None
+        raise exc from None
+    return ChainElement(t, name or Path(f).stem, file=path, response=response,
                         normalise=norm, max_magnitude_outside=bound)
+
+
+def _is_file(path: Path) -> bool:
+    try:
+        return path.is_file()
+    except (OSError, ValueError):  # a name with a NUL byte, say
+        return False
 
 
 def load_rig(path: str | Path | None = None) -> Rig:
@@ -475,9 +505,8 @@ def load_rig(path: str | Path | None = None) -> Rig:
     p = Path(path) if path is not None else default_rig_path()
     try:
         text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RigFileError(p, f"cannot read the file ({getattr(exc, 'strerror', None) or exc})"
-                           ) from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise RigFileError(p, file_problem("rig file", p, exc), whole=True) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
