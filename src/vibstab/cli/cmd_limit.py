@@ -10,7 +10,7 @@ from typing import Any
 
 from .. import _validate as v
 from .._types import QUANTITIES
-from ..errors import ParameterError
+from ..errors import MissingParameterError, ParameterError, UsageError
 from ..limits import StabilityLimits, stability_limits
 from ..loop import Loop, make_loop, make_physical_loop
 from ..margins import Margins, margins
@@ -58,47 +58,49 @@ def loop_from_args(args: argparse.Namespace) -> Loop:
     physical = [args.mass, args.stiffness, args.damping]
     nondim = [args.zeta, args.alpha, args.highpass, args.lowpass, args.delay]
     if any(x is not None for x in physical):
-        if any(x is not None for x in nondim):
-            raise ParameterError(
-                "--zeta/--alpha/--highpass/--lowpass/--delay", "given",
-                "absent in the physical form (use --highpass-hz, --lowpass-hz, --delay-s)",
-            )
+        given = [f for f, x in zip(("--zeta", "--alpha", "--highpass", "--lowpass", "--delay"),
+                                   nondim, strict=True) if x is not None]
+        if given:
+            raise UsageError(
+                f"{', '.join(given)} must be left out with --mass, --stiffness and --damping "
+                "(the physical form takes --highpass-hz, --lowpass-hz and --delay-s)")
         for name, x in zip(("--mass", "--stiffness", "--damping"), physical, strict=True):
             if x is None:
-                raise ParameterError(
-                    name, None, "a finite number > 0", "the physical form needs it"
-                )
+                raise MissingParameterError(
+                    name, "the physical form needs --mass, --stiffness and --damping")
         return make_physical_loop(
             feedback,
-            v.positive("--mass", args.mass),
-            v.positive("--stiffness", args.stiffness),
-            v.positive("--damping", args.damping),
-            highpass_hz=_args.number_list("--highpass-hz", args.highpass_hz, v.positive),
-            lowpass_hz=_args.number_list("--lowpass-hz", args.lowpass_hz, v.positive),
-            delay_s=_args.number("--delay-s", args.delay_s, v.nonnegative) or 0.0,
+            _args.domain("mass_kg")("--mass", args.mass),
+            _args.domain("stiffness_n_per_m")("--stiffness", args.stiffness),
+            _args.domain("damping_ns_per_m")("--damping", args.damping),
+            highpass_hz=_args.number_list("--highpass-hz", args.highpass_hz,
+                                          _args.domain("corner_hz")),
+            lowpass_hz=_args.number_list("--lowpass-hz", args.lowpass_hz,
+                                         _args.domain("corner_hz")),
+            delay_s=_args.number("--delay-s", args.delay_s, _args.domain("delay_s")) or 0.0,
         )
-    if any(x is not None for x in (args.highpass_hz, args.lowpass_hz, args.delay_s)):
-        raise ParameterError("--highpass-hz/--lowpass-hz/--delay-s", "given",
-                             "used with --mass, --stiffness and --damping")
+    given_si = [f for f, x in zip(("--highpass-hz", "--lowpass-hz", "--delay-s"),
+                                  (args.highpass_hz, args.lowpass_hz, args.delay_s), strict=True)
+                if x is not None]
+    if given_si:
+        raise UsageError(f"{', '.join(given_si)} must be used with --mass, --stiffness and "
+                         "--damping (the non-dimensional form takes --alpha, --lowpass and "
+                         "--delay)")
     if args.zeta is None:
-        raise ParameterError("--zeta", None, "a finite number > 0",
-                             "give --zeta, or --mass, --stiffness and --damping")
-    zeta = v.as_float("--zeta", args.zeta)
-    if not (math.isfinite(zeta) and zeta > 0.0):
-        raise ParameterError("--zeta", args.zeta, "a finite number > 0",
-                             "zeta = 0 puts open-loop poles on the imaginary axis")
-    n = _args.count("--highpass", args.highpass)
-    alphas = _args.number_list("--alpha", args.alpha, v.positive)
+        raise MissingParameterError("--zeta", "give --zeta, or --mass, --stiffness and --damping")
+    zeta = _args.domain("zeta")("--zeta", args.zeta)
+    n = _args.count("--highpass", args.highpass, "filter_count")
+    alphas = _args.number_list("--alpha", args.alpha, _args.domain("alpha"))
     if n is not None:
         if n > 0 and len(alphas) != 1:
-            raise ParameterError("--alpha", args.alpha, "one number > 0 with --highpass N")
+            raise ParameterError("--alpha", args.alpha, "one number with --highpass N")
         alphas = alphas * n
     return make_loop(
         feedback,
         zeta,
         alphas=alphas,
-        lowpass=_args.number_list("--lowpass", args.lowpass, v.positive),
-        delay=_args.number("--delay", args.delay, v.nonnegative) or 0.0,
+        lowpass=_args.number_list("--lowpass", args.lowpass, _args.domain("beta")),
+        delay=_args.number("--delay", args.delay, _args.domain("tau")) or 0.0,
     )
 
 
@@ -165,18 +167,25 @@ def _margins_from_args(
     args: argparse.Namespace, loop: Loop, lim: StabilityLimits
 ) -> Margins | None:
     if args.gain is not None and args.gain_si is not None:
-        raise ParameterError("--gain/--gain-si", "both given", "one of them")
+        raise UsageError("--gain-si must be left out when --gain is given (give one of them)")
     if args.gain_si is not None:
         if not loop.plant.is_physical:
-            raise ParameterError("--gain-si", args.gain_si, "used with the physical form")
-        return margins(loop, loop.gain_from_si(v.positive("--gain-si", args.gain_si)), lim)
+            raise UsageError("--gain-si must be used with --mass, --stiffness and --damping; "
+                             "use --gain for a normalised gain")
+        g_si = v.positive("--gain-si", args.gain_si)
+        d = v.DOMAINS["gain"]
+        if not d.contains(loop.gain_from_si(g_si)):
+            lo, hi = loop.gain_to_si(d.low), loop.gain_to_si(d.high)
+            raise ParameterError("--gain-si", args.gain_si,
+                                 f"a gain in [{lo:.6g}, {hi:.6g}] {loop.si_unit}")
+        return margins(loop, loop.gain_from_si(g_si), lim)
     if args.gain is not None:
-        return margins(loop, v.positive("--gain", args.gain), lim)
+        return margins(loop, _args.domain("gain")("--gain", args.gain), lim)
     return None
 
 
-def margins_text(m: Margins) -> str:
-    """Readable lines for the margins at one gain."""
+def margins_text(m: Margins, loop: Loop | None = None) -> str:
+    """Readable lines for the margins at one gain; in SI units too for a physical ``loop``."""
     gm = "unbounded"
     if m.gain_margin is not None and m.gain_margin_db is not None:
         gm = f"{m.gain_margin:.6g} ({m.gain_margin_db:.3g} dB)"
@@ -192,6 +201,13 @@ def margins_text(m: Margins) -> str:
     rows.append(f"  phase margin        {_fmt(m.phase_margin_deg, 'deg')} at Omega "
                 f"{_fmt(m.crossover_frequency)}{hint}")
     rows.append(f"  delay margin        {_fmt(m.delay_margin)} (tau)")
+    if loop is not None and loop.plant.is_physical:
+        fn = loop.plant.natural_frequency_hz
+        w = m.crossover_frequency
+        rows.insert(1, f"  gain (SI)           {_fmt(loop.gain_to_si(m.gain), loop.si_unit)}")
+        rows.append(f"  crossover (SI)      {_fmt(None if w is None else w * fn, 'Hz')}")
+        rows.append(f"  delay margin (SI)   "
+                    f"{_fmt(None if m.delay_margin is None else m.delay_margin / fn, 's')}")
     return "\n".join(rows)
 
 
@@ -208,5 +224,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(to_text(lim, loop))
         if marg is not None:
-            print(margins_text(marg))
+            print(margins_text(marg, loop))
     return 0
