@@ -46,6 +46,12 @@ class PhaseModel(Protocol):
 
     def phase(self, w: FloatArray) -> FloatArray: ...
 
+    def phase1(self, w: float) -> float: ...
+
+    def dphase1(self, w: float) -> float: ...
+
+    def phase_offset1(self, w: float, level_quarters: int) -> float: ...
+
     def phase_offset(self, w: FloatArray, level_quarters: int) -> FloatArray: ...
 
     def dphase(self, w: FloatArray) -> FloatArray: ...
@@ -117,7 +123,7 @@ def levels_crossed(p1: float, p2: float) -> list[float]:
 
 
 def _phase1(f: PhaseModel, w: float) -> float:
-    return float(f.phase(np.array([w]))[0])
+    return f.phase1(w)
 
 
 def _quarters(level: float) -> int:
@@ -132,7 +138,7 @@ def nearest_level(phase: float) -> float:
 
 def offset(f: PhaseModel, w: float, level: float) -> float:
     """``phase(w) - level`` without cancellation."""
-    return float(f.phase_offset(np.array([w]), _quarters(level))[0])
+    return f.phase_offset1(w, _quarters(level))
 
 
 def bracketed_root(f: PhaseModel, w1: float, w2: float, level: float) -> float | None:
@@ -155,7 +161,7 @@ def bracketed_root(f: PhaseModel, w1: float, w2: float, level: float) -> float |
         return None
     root = float(brentq(lambda w: offset(f, w, level), w1, w2, xtol=1e-300,
                         rtol=tol.BRENT_RTOL, maxiter=tol.BRENT_MAXITER))
-    rate = abs(float(f.dphase(np.array([root]))[0]))
+    rate = abs(f.dphase1(root))
     # at a true crossing the offset left is a few ulps of the frequency times the rate
     ok = abs(offset(f, root, level)) <= tol.NOTCH_RTOL * max(rate, 1.0) * root
     return root if ok else None

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -156,6 +157,73 @@ class Factors:
         total = total + 2.0 * math.pi * self.tau * w
         eps = float(np.finfo(float).eps)
         return np.asarray(4.0 * eps * total, dtype=float)
+
+    @cached_property
+    def _scalar_roots(self) -> tuple[tuple[float, float, float], ...]:
+        """``(Re r, Im r, sign)`` of each factor evaluated one by one (plant pair excluded)."""
+        roots, signs = self._split()
+        return tuple((float(r.real), float(r.imag), float(s))
+                     for r, s in zip(roots, signs, strict=True))
+
+    def phase_parts1(self, w: float) -> tuple[float, float]:
+        """:meth:`phase_parts` at one frequency, in plain floats (the search's inner loop).
+
+        The same formulas as :meth:`_angle_parts` and :meth:`_pair_parts`, factor by
+        factor, without the cost of small arrays.
+        """
+        Q = 0.0 if self.k > 0 else 2.0
+        R = 0.0
+        atan2 = math.atan2
+        for a, b, sign in self._scalar_roots:
+            x = w - b
+            if a == 0.0:
+                Q += sign * (1.0 if (b == 0.0 or x > 0.0) else -1.0)
+                continue
+            sgn = 1.0 if x >= 0.0 else -1.0
+            small = atan2(abs(a), abs(x))
+            if a < 0.0:
+                Q += sign * sgn
+                R -= sign * sgn * small
+            else:
+                Q += sign * (2.0 - sgn)
+                R += sign * sgn * small
+        if self.plant_zeta is not None:
+            re = (1.0 - w) * (1.0 + w)
+            im = 2.0 * self.plant_zeta * w
+            if re >= im:
+                R -= atan2(im, re)
+            elif -re >= im:
+                Q -= 2.0
+                R += atan2(im, -re)
+            else:
+                Q -= 1.0
+                R += atan2(re, im)
+        return Q, R - 2.0 * math.pi * self.tau * w
+
+    @cached_property
+    def _all_roots(self) -> tuple[tuple[float, float, float], ...]:
+        """``(Re r, Im r, sign)`` of every zero and pole, the plant pair included."""
+        return tuple((float(r.real), float(r.imag), float(s))
+                     for r, s in zip(self.roots, self.signs, strict=True))
+
+    def dphase1(self, w: float) -> float:
+        """:meth:`dphase` at one frequency, as a float."""
+        out = -2.0 * math.pi * self.tau
+        for a, b, sign in self._all_roots:
+            if a != 0.0:
+                x = w - b
+                out -= sign * a / (x * x + a * a)
+        return out
+
+    def phase1(self, w: float) -> float:
+        """:meth:`phase` at one frequency, as a float."""
+        Q, R = self.phase_parts1(w)
+        return Q * _HALF_PI + R
+
+    def phase_offset1(self, w: float, level_quarters: int) -> float:
+        """:meth:`phase_offset` at one frequency, as a float."""
+        Q, R = self.phase_parts1(w)
+        return (Q - level_quarters) * _HALF_PI + R
 
     def phase(self, w: FloatArray) -> FloatArray:
         """Unwrapped phase of ``L0(j w)`` in radians (continuous in ``w >= 0``)."""
@@ -491,6 +559,22 @@ class Terms:
     def phase(self, w: FloatArray) -> FloatArray:
         """Unwrapped phase of the product."""
         return np.asarray(self.factors.phase(w) + self._sampled_phase(w))
+
+    def _sampled_phase1(self, w: float) -> float:
+        x = np.array([w])
+        return float(sum(float(s.phase(x)[0]) for s in self.sampled))
+
+    def dphase1(self, w: float) -> float:
+        """:meth:`dphase` at one frequency, as a float."""
+        return float(self.dphase(np.array([w]))[0])
+
+    def phase1(self, w: float) -> float:
+        """:meth:`phase` at one frequency, as a float."""
+        return self.factors.phase1(w) + self._sampled_phase1(w)
+
+    def phase_offset1(self, w: float, level_quarters: int) -> float:
+        """:meth:`phase_offset` at one frequency, as a float."""
+        return self.factors.phase_offset1(w, level_quarters) + self._sampled_phase1(w)
 
     def phase_offset(self, w: FloatArray, level_quarters: int) -> FloatArray:
         """``phase(w) - level_quarters * pi/2``; the analytic part without cancellation."""

@@ -23,7 +23,7 @@ from . import _crossings as cx
 from . import _tolerances as tol
 from ._factors import Factors
 from ._results import REAL, SKIP, DictResult
-from ._types import Method
+from ._types import FloatArray, Method
 from .errors import CannotAssessError, ModelError, ParameterError
 from .loop import Loop
 
@@ -409,20 +409,29 @@ def find_crossings(
 def crossing_events(
     f: Factors, freqs: list[float]
 ) -> tuple[list[Crossing], list[Event], float]:
-    """The crossings at ``freqs``, their winding-number events and the accuracy."""
+    """The crossings at ``freqs``, their winding-number events and the accuracy.
+
+    Evaluated on all crossings at once: the magnitude by :func:`crossing_magnitudes`,
+    the direction from the sign of the phase rate, the accuracy by
+    :func:`crossing_accuracies`.
+    """
+    accuracy = 4.0 * tol.EPS * max(1, f.roots.size)
+    w = np.array(sorted(x for x in freqs if x > 0.0 and math.isfinite(x)), dtype=float)
+    if not w.size:
+        return [], [], accuracy
+    mags = crossing_magnitudes(f, w)
+    rates = f.dphase(w)
+    accs = crossing_accuracies(f, w, rates)
     crossings: list[Crossing] = []
     events: list[Event] = []
-    accuracy = 4.0 * tol.EPS * max(1, f.roots.size)
-    for w in sorted(freqs):
-        if not (w > 0.0 and math.isfinite(w)):
-            continue
-        mag = _crossing_magnitude(f, w)
+    for wi, mag, rate, acc in zip(w.tolist(), mags.tolist(), rates.tolist(), accs.tolist(),
+                                  strict=True):
         if mag == 0.0:
             continue
-        d = _direction(f, w)
-        crossings.append(Crossing(frequency=w, real=-mag, direction=d))
-        events.append((1.0 / mag, 2.0 * d, w))
-        accuracy = max(accuracy, _crossing_accuracy(f, w))
+        d = 1 if rate > 0 else (-1 if rate < 0 else 0)
+        crossings.append(Crossing(frequency=wi, real=-mag, direction=d))
+        events.append((1.0 / mag, 2.0 * d, wi))
+        accuracy = max(accuracy, acc)
     return crossings, events, accuracy
 
 
@@ -446,40 +455,48 @@ def limit_events(f: Factors) -> list[Event]:
     return events
 
 
-def _crossing_magnitude(f: Factors, w: float) -> float:
-    """``|L0|`` at the crossing nearest ``w``, to better than the rounding of ``w``.
+def crossing_magnitudes(f: Factors, w: FloatArray) -> FloatArray:
+    """``|L0|`` at the crossings nearest ``w``, to better than the rounding of ``w``.
 
     Near a lightly damped resonance ``|L0|`` can change by 1e-11 relative within one
     ulp of the frequency. The phase offset at ``w`` (computed without cancellation)
     gives the sub-ulp distance to the true crossing, and a first-order step in
     ``log |L0|`` carries the magnitude there.
+
+    Raises
+    ------
+    CannotAssessError
+        If ``|L0|`` overflows at a crossing (a gain below 1e-308).
     """
-    x = np.array([w])
-    level = cx.nearest_level(float(f.phase(x)[0]))
-    rate = float(f.dphase(x)[0])
-    log_mag = float(f.logmag(x)[0])
-    if rate != 0.0:
-        log_mag -= float(f.dlogmag(x)[0]) * cx.offset(f, w, level) / rate
-    if log_mag >= 709.0:
+    phase = f.phase(w)
+    odd = 2 * np.round((phase / math.pi - 1.0) / 2.0) + 1.0  # the level is odd * pi
+    rate = f.dphase(w)
+    log_mag = f.logmag(w)
+    off = f.phase_offset(w, 2 * odd)  # type: ignore[arg-type]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = np.where(rate != 0.0, f.dlogmag(w) * off / rate, 0.0)
+    log_mag = log_mag - step
+    if np.any(log_mag >= 709.0):
+        bad = float(w[np.argmax(log_mag)])
         raise CannotAssessError(f"cannot assess: |L0| overflows (> 1e308) at the crossing "
-                                f"at Omega = {w:.6g}")
-    return math.exp(log_mag)
+                                f"at Omega = {bad:.6g}")
+    return np.asarray(np.exp(log_mag))
 
 
-def _crossing_accuracy(f: Factors, w: float) -> float:
-    """Estimated relative error of a crossing's frequency and gain.
+def crossing_accuracies(f: Factors, w: FloatArray, rates: FloatArray) -> FloatArray:
+    """Estimated relative error of each crossing's frequency and gain.
 
     The frequency is uncertain by the phase rounding over the phase rate; the gain by
     that times the magnitude slope (the sub-ulp correction of
-    :func:`_crossing_magnitude` removes the error of rounding ``w`` itself), plus the
+    :func:`crossing_magnitudes` removes the error of rounding ``w`` itself), plus the
     rounding of the magnitude's factors.
     """
-    x = np.array([w])
-    rate = abs(float(f.dphase(x)[0]))
-    dw = float(f.phase_rounding(x)[0]) / rate if rate > 0.0 else math.inf
-    freq_err = max(dw / w, 2.0 * tol.EPS)
-    gain_err = abs(float(f.dlogmag(x)[0])) * dw + 4.0 * tol.EPS * max(1, f.roots.size)
-    return max(freq_err, gain_err)
+    rate = np.abs(rates)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dw = np.where(rate > 0.0, f.phase_rounding(w) / rate, math.inf)
+    freq_err = np.maximum(dw / w, 2.0 * tol.EPS)
+    gain_err = np.abs(f.dlogmag(w)) * dw + 4.0 * tol.EPS * max(1, f.roots.size)
+    return np.asarray(np.maximum(freq_err, gain_err))
 
 
 def tail_start(f: Factors) -> float:
