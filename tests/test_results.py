@@ -157,6 +157,7 @@ def test_limits_plot_marks_crossing_at_minus_one():
     lim = vs.stability_limits(loop)
     ax = lim.plot()
     r = vs.nyquist_response(loop, lim.max_gain, limits=lim)
+    assert r.encirclements is None and r.stable is False  # -1 on the locus
     x, y = ax.lines[0].get_data()
     np.testing.assert_array_equal(x, r.open_loop.real)
     np.testing.assert_array_equal(y, r.open_loop.imag)
@@ -225,3 +226,48 @@ def test_compute_modules_never_import_plotting():
     r = subprocess.run([sys.executable, "-c", code, *mods], capture_output=True, text=True,
                        check=True)
     assert r.stdout.strip() == "[]"
+
+
+def test_measured_limits_plot_on_measured_range():
+    from vibstab.rig.analysis import analyse
+    from vibstab.rig.rigfile import load_rig
+
+    lim = analyse(load_rig(None)).limits
+    ax = lim.plot()
+    x, y = ax.lines[0].get_data()
+    W = np.asarray(ax.lines[0].get_xdata())
+    assert W.size > 100
+    r = vs.nyquist_response(lim.loop, lim.max_gain, limits=lim)
+    lo, hi = lim.frequency_range
+    assert r.frequencies[0] == pytest.approx(lo) and r.frequencies[-1] == pytest.approx(hi)
+    np.testing.assert_array_equal(x, r.open_loop.real)
+    np.testing.assert_array_equal(y, r.open_loop.imag)
+    assert r.stable is False and r.encirclements is None  # at the max gain: marginal
+    for f, n in ((0.5, 0), (1.01, 2)):
+        assert vs.nyquist_response(lim.loop, f * lim.max_gain, [1.0],
+                                   limits=lim).encirclements == n
+
+
+def test_analysis_and_fit_figures():
+    from vibstab.rig.analysis import analyse
+    from vibstab.rig.csvfile import read_response
+    from vibstab.rig.fit import fit_response
+    from vibstab.rig.rigfile import data_dir, load_rig
+
+    a = analyse(load_rig(data_dir() / "section5_rig_10hz.toml"))
+    figs = a.plot()
+    assert list(figs) == ["nyquist", "mobility", "bode"]
+    from vibstab.grids import frequency_grid
+
+    g = a.recommended_gain
+    lo, hi = a.limits.frequency_range
+    W = frequency_grid(a.loop, [g], lo=lo, hi=hi)
+    x, y = figs["nyquist"].axes[0].lines[0].get_data()
+    L = g * a.loop.l0(W)
+    np.testing.assert_allclose(x, L.real, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(y, L.imag, rtol=1e-13, atol=1e-15)
+    # the mobility panel: one curve per gain (none, recommended, 99.9 % of max)
+    assert len(figs["mobility"].axes[0].lines) == 3
+    fit = fit_response(read_response(data_dir() / "controller.csv"), "lowpass2+delay")
+    fig = fit.plot()
+    np.testing.assert_array_equal(fig.axes[0].lines[0].get_xdata(), fit.frequency_hz)

@@ -12,7 +12,8 @@ can say, in its ``metadata``, how it is written:
 
 A class adds values that are not fields (views computed from the loop, say) by
 overriding :meth:`~DictResult._json_extra`, which returns ``(key, value, after)``
-triples: ``after`` is the key the entry follows, or None for the end.
+triples: ``after`` is the key the entry follows, ``""`` for the start, or None for
+the end (entries are placed one after the other, so each may follow the previous).
 
 The conversions of :func:`json_value`, the only ones applied:
 
@@ -100,7 +101,7 @@ class DictResult:
         return out
 
     def _json_extra(self) -> Iterable[tuple[str, Any, str | None]]:
-        """Entries that are not fields: ``(key, value, key it follows or None)``."""
+        """Entries that are not fields: ``(key, value, key it follows, "" or None)``."""
         return ()
 
 
@@ -108,7 +109,7 @@ def _insert(d: dict[str, Any], key: str, value: Any, after: str | None) -> dict[
     if after is None:
         d[key] = value
         return d
-    out: dict[str, Any] = {}
+    out: dict[str, Any] = {key: value} if after == "" else {}
     for k, v in d.items():
         out[k] = v
         if k == after:

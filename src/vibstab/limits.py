@@ -148,7 +148,8 @@ class StabilityLimits(SIResult, DictResult):
         ``0 < Omega < inf`` twice, once for the mirrored half; ``Omega = 0`` and
         ``Omega = inf`` once). None when the count is unbounded (a loop with a delay
         and ``|L0| -> M > 0``: infinitely many crossings above ``1/M``), when ``gain``
-        is above :attr:`gain_checked_up_to`, or without the loop. For a delay loop
+        is above :attr:`gain_checked_up_to`, when ``-1/g`` lies on a crossing (the
+        closed loop is marginal there), or without the loop. For a delay loop
         whose tail search stopped early (every further crossing is clockwise at a
         larger gain) the count above the last listed crossing is a lower bound.
         """
@@ -159,6 +160,8 @@ class StabilityLimits(SIResult, DictResult):
         f = _factors(self.loop)
         m_inf = self.high_frequency_magnitude
         if f.tau > 0.0 and m_inf > 0.0 and gain >= 1.0 / m_inf:
+            return None
+        if any(c.gain == gain for c in self.crossings):
             return None
         ccw = sum(2 * c.direction for c in self.crossings if c.gain < gain)
         l_zero = self.low_frequency_limit

@@ -49,7 +49,7 @@ class NyquistResponse(DictResult):
         Clockwise encirclements ``N`` of ``-1/g`` by ``L0`` over the whole contour;
         ``N = Z - P`` with ``P = 0``, so ``N`` closed-loop poles lie in the right
         half-plane (see :meth:`vibstab.StabilityLimits.encirclements`; None when
-        unbounded or not decided by the data).
+        unbounded, when ``-1/g`` lies on the locus, or not decided by the data).
     crossings : tuple of Crossing
         The engine's crossings of the negative real axis by ``L0`` (all gains).
     frequencies : numpy.ndarray

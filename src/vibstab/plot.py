@@ -235,7 +235,7 @@ def mobility(
 
 
 def bode(
-    data: NyquistResponse | StabilityLimits | Loop,
+    data: NyquistResponse | StabilityLimits | MeasuredLimits | Loop,
     gain: float | None = None,
     ax: tuple[Axes, Axes] | None = None,
     Omega: ArrayLike | None = None,
@@ -245,7 +245,7 @@ def bode(
 
     Parameters
     ----------
-    data : NyquistResponse, StabilityLimits or Loop
+    data : NyquistResponse, StabilityLimits, MeasuredLimits or Loop
         The response to draw, or what :func:`vibstab.nyquist_response` computes it
         from (as in :func:`nyquist`).
     gain : float, optional

@@ -11,12 +11,14 @@ limit most.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
-from typing import Any
+from collections.abc import Iterable
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.integrate import trapezoid
 
+from .._results import SKIP, DictResult
 from .._types import QUANTITIES, SI_UNITS, FloatArray
 from ..errors import ModelError, ParameterError
 from ..limits import StabilityLimits
@@ -24,6 +26,11 @@ from ..loop import Loop
 from ..margins import margins
 from .measured_limits import MeasuredLimits, loop_limits
 from .rigfile import ChainElement, Rig
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from .compare import OpenLoopComparison
 
 DEFAULT_GAIN_MARGIN_DB = 6.0
 DEFAULT_INTEGRATOR_HZ = 0.1
@@ -35,32 +42,33 @@ SENSITIVITY_STEP = 1.01
 
 
 @dataclass(frozen=True)
-class Attenuation:
+class Attenuation(DictResult):
     """What a gain buys over a band, against the uncontrolled rig.
 
     Attributes
     ----------
-    band_hz : (float, float)
-        The band.
     resonance_peak_db : float
         ``20 log10(max |G| / max |T|)`` over the band: the reduction of the peak
-        mobility (positive is a reduction).
+        mobility (positive is a reduction); ``"resonance_peak"`` in :meth:`to_dict`.
     mean_square_db : float
         ``10 log10(int |G|^2 df / int |T|^2 df)``: the reduction of the band
-        mean-square velocity under a white-noise force (positive is a reduction).
+        mean-square velocity under a white-noise force (positive is a reduction);
+        ``"mean_square"`` in :meth:`to_dict`.
+    band_hz : (float, float)
+        The band.
     method : str
         ``"vibstab.response.mean_square"`` (adaptive quadrature) or
         ``"trapezoid on the measured range"`` (a loop with measured blocks).
     """
 
+    resonance_peak_db: float = field(metadata={"json_name": "resonance_peak"})
+    mean_square_db: float = field(metadata={"json_name": "mean_square"})
     band_hz: tuple[float, float]
-    resonance_peak_db: float
-    mean_square_db: float
     method: str
 
 
 @dataclass(frozen=True)
-class Strategy:
+class Strategy(DictResult):
     """One feedback strategy: the rig's instruments with ``integrators`` integrators."""
 
     integrators: int
@@ -69,12 +77,12 @@ class Strategy:
     max_gain_si: float | None
     critical_frequency_hz: float | None
     recommended_gain_si: float | None
-    attenuation: Attenuation | None
+    attenuation: Attenuation | None = field(metadata={"json_name": "attenuation_db"})
     note: str
 
 
 @dataclass(frozen=True)
-class CornerChange:
+class CornerChange(DictResult):
     """The max gain after scaling one chain element's corner (or delay) by ``factor``."""
 
     element: int
@@ -90,12 +98,19 @@ class CornerChange:
 
 
 @dataclass(frozen=True)
-class RigAnalysis:
-    """The analysis of a rig (see :func:`analyse`)."""
+class RigAnalysis(DictResult):
+    """The analysis of a rig (see :func:`analyse`).
 
-    rig: Rig
-    loop: Loop
-    limits: StabilityLimits | MeasuredLimits
+    :meth:`to_dict` (the JSON of ``vibstab analyse --json``) writes the rig's
+    description first, then the fields from ``assessable`` on, with the limits'
+    method, gain unit, normalised max gain and stable intervals in SI units beside
+    them, the best strategy by its fed-back quantity, the best change without its old
+    value, factor and elasticity, and for measured blocks the measured range.
+    """
+
+    rig: Rig = field(metadata=SKIP)
+    loop: Loop = field(metadata=SKIP)
+    limits: StabilityLimits | MeasuredLimits = field(metadata=SKIP)
     assessable: bool
     reason: str
     si_unit: str
@@ -106,19 +121,60 @@ class RigAnalysis:
     recommended_gain_si: float | None
     achieved_gain_margin_db: float | None
     phase_margin_deg: float | None
-    attenuation: Attenuation | None
+    attenuation: Attenuation | None = field(metadata={"json_name": "attenuation_db"})
     strategies: tuple[Strategy, ...]
-    best_strategy: Strategy | None
+    best_strategy: Strategy | None = field(metadata=SKIP)
     corner_changes: tuple[CornerChange, ...]
-    best_change: CornerChange | None
+    best_change: CornerChange | None = field(metadata=SKIP)
 
     def __repr__(self) -> str:
         return (f"RigAnalysis(rig={self.rig.name!r}, max_gain_si={self.max_gain_si!r}, "
                 f"si_unit={self.si_unit!r}, recommended_gain_si={self.recommended_gain_si!r})")
 
-    def to_dict(self) -> dict[str, Any]:
-        """The JSON object of ``vibstab analyse --json``."""
-        return _to_dict(self)
+    def _json_extra(self) -> Iterable[tuple[str, Any, str | None]]:
+        rig, loop, lim = self.rig, self.loop, self.limits
+        out: list[tuple[str, Any, str | None]] = []
+        after = ""
+        for key, value in (
+            ("rig", rig.name), ("source", rig.source), ("mass_kg", rig.mass_kg),
+            ("stiffness_n_per_m", rig.stiffness_n_per_m),
+            ("damping_ns_per_m", rig.damping_ns_per_m),
+            ("natural_frequency_hz", rig.natural_frequency_hz), ("zeta", loop.plant.zeta),
+            ("sensor", rig.sensor), ("feedback", loop.feedback),
+            ("chain", [e.label() for e in rig.chain]),
+        ):
+            out.append((key, value, after))
+            after = key
+        intervals_si = [[loop.gain_to_si(lo), None if hi is None else loop.gain_to_si(hi)]
+                        for lo, hi in lim.stable_gain_intervals]
+        out += [
+            ("method", lim.method, "reason"),
+            ("gain_unit", loop.gain_unit, "si_unit"),
+            ("max_gain", lim.max_gain, "gain_unit"),
+            ("stable_gain_intervals_si", intervals_si, "attenuation_db"),
+            ("best_strategy", None if self.best_strategy is None
+             else self.best_strategy.feedback, "strategies"),
+        ]
+        best = None
+        if self.best_change is not None:
+            best = {k: v for k, v in self.best_change.to_dict().items()
+                    if k not in ("old_value", "factor", "elasticity")}
+        out.append(("best_change", best, None))
+        if isinstance(lim, MeasuredLimits):
+            out.append(("measured_range_hz", lim.frequency_range_hz, None))
+            out.append(("gain_checked_up_to_si", loop.gain_to_si(lim.gain_checked_up_to),
+                        None))
+        return out
+
+    def plot(self, comparison: OpenLoopComparison | None = None) -> dict[str, Figure]:
+        """The analysis's figures: Nyquist, mobility and Bode (and the measured overlay).
+
+        See :func:`vibstab.rig.plots.figures`; needs matplotlib. The keys are the
+        names of the files that ``vibstab analyse --out`` writes, without ``.png``.
+        """
+        from .plots import figures
+
+        return figures(self, comparison)
 
 
 def _fin(x: float | None) -> float | None:
@@ -343,70 +399,6 @@ def analyse(
         strategies=strategies, best_strategy=best, corner_changes=changes,
         best_change=best_change,
     )
-
-
-def _att_dict(a: Attenuation | None) -> dict[str, Any] | None:
-    if a is None:
-        return None
-    return {"resonance_peak": a.resonance_peak_db, "mean_square": a.mean_square_db,
-            "band_hz": list(a.band_hz), "method": a.method}
-
-
-def _to_dict(a: RigAnalysis) -> dict[str, Any]:
-    lim = a.limits
-    rig = a.rig
-    out: dict[str, Any] = {
-        "rig": rig.name,
-        "source": rig.source,
-        "mass_kg": rig.mass_kg,
-        "stiffness_n_per_m": rig.stiffness_n_per_m,
-        "damping_ns_per_m": rig.damping_ns_per_m,
-        "natural_frequency_hz": rig.natural_frequency_hz,
-        "zeta": a.loop.plant.zeta,
-        "sensor": rig.sensor,
-        "feedback": a.loop.feedback,
-        "chain": [e.label() for e in rig.chain],
-        "assessable": a.assessable,
-        "reason": a.reason,
-        "method": lim.method,
-        "si_unit": a.si_unit,
-        "gain_unit": a.loop.gain_unit,
-        "max_gain": _fin(lim.max_gain),
-        "max_gain_si": a.max_gain_si,
-        "critical_frequency_hz": a.critical_frequency_hz,
-        "gain_margin_db": a.gain_margin_db,
-        "recommended_gain": a.recommended_gain,
-        "recommended_gain_si": a.recommended_gain_si,
-        "achieved_gain_margin_db": a.achieved_gain_margin_db,
-        "phase_margin_deg": a.phase_margin_deg,
-        "attenuation_db": _att_dict(a.attenuation),
-        "stable_gain_intervals_si": [
-            [a.loop.gain_to_si(lo), None if hi is None or not math.isfinite(hi)
-             else a.loop.gain_to_si(hi)] for lo, hi in lim.stable_gain_intervals],
-        "strategies": [
-            {"integrators": s.integrators, "feedback": s.feedback, "si_unit": s.si_unit,
-             "max_gain_si": s.max_gain_si, "critical_frequency_hz": s.critical_frequency_hz,
-             "recommended_gain_si": s.recommended_gain_si,
-             "attenuation_db": _att_dict(s.attenuation), "note": s.note}
-            for s in a.strategies],
-        "best_strategy": None if a.best_strategy is None else a.best_strategy.feedback,
-        "corner_changes": [
-            {"element": c.element, "label": c.label, "parameter": c.parameter,
-             "old_value": c.old_value, "new_value": c.new_value, "factor": c.factor,
-             "max_gain_si": c.max_gain_si, "change_percent": c.change_percent,
-             "elasticity": c.elasticity} for c in a.corner_changes],
-        "best_change": None,
-    }
-    if isinstance(lim, MeasuredLimits):
-        rng = lim.frequency_range_hz
-        out["measured_range_hz"] = None if rng is None else list(rng)
-        out["gain_checked_up_to_si"] = _fin(a.loop.gain_to_si(lim.gain_checked_up_to))
-    if a.best_change is not None:
-        c = a.best_change
-        out["best_change"] = {"element": c.element, "label": c.label, "parameter": c.parameter,
-                              "new_value": c.new_value, "max_gain_si": c.max_gain_si,
-                              "change_percent": c.change_percent}
-    return out
 
 
 def _f(x: float | None, fmt: str = ".4g", unit: str = "") -> str:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -28,6 +28,9 @@ from scipy.optimize import least_squares
 from .._types import ArrayLike, ComplexArray, FloatArray
 from ..errors import ParameterError
 from .csvfile import FrequencyResponse
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 COMPONENTS: dict[str, tuple[str, ...]] = {
     "highpass": ("corner_hz",),
@@ -183,6 +186,12 @@ class FitResult:
     def residuals(self) -> ComplexArray:
         """Relative complex residual ``H_model / H_data - 1`` at the data frequencies."""
         return np.asarray(self.response(self.frequency_hz) / self.data - 1.0)
+
+    def plot(self) -> Figure:
+        """Data against fit and the residuals (:func:`vibstab.rig.plots.fit_figure`)."""
+        from .plots import fit_figure
+
+        return fit_figure(self)
 
     def chain_toml(self) -> str:
         """The fitted shape as rig-file ``[[chain]]`` entries (the gain is left out)."""

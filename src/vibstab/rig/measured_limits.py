@@ -21,25 +21,31 @@ answers ``Stable = NaN``), with the lower bound ``g_checked`` -- never a guess.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from .. import _crossings as cx
 from .. import _tolerances as tol
 from .._factors import Factors, SampledTerm, Terms
+from .._results import SKIP, DictResult
 from ..blocks import Block
 from ..errors import CannotAssessError, ModelError
 from ..limits import Crossing, Event, SIResult, StabilityLimits, stability_limits, sweep_winding
 from ..loop import Loop
 from .measured import Measured
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
 POINTS_PER_DECADE = 20
 """Points per decade of the initial partition (added to the measured samples)."""
 
 
 @dataclass(frozen=True)
-class MeasuredLimits(SIResult):
+class MeasuredLimits(SIResult, DictResult):
     """Stability limits of a loop with measured blocks, from the data.
 
     Attributes
@@ -66,8 +72,11 @@ class MeasuredLimits(SIResult):
         Bounds ``B`` of ``|L0|`` below and above the range.
     reason : str
         Why the answer is what it is, in words.
-    method : str
-        ``"measured-data"``.
+    method : {"measured-data"}
+        How the limits were found.
+    loop : Loop or None
+        The loop (not in :meth:`to_dict`, which adds ``stable_for_all_gains`` and,
+        for a physical plant, the SI views).
     """
 
     feedback: str
@@ -82,8 +91,8 @@ class MeasuredLimits(SIResult):
     bound_below: float
     bound_above: float
     reason: str
-    method: str = "measured-data"
-    loop: Loop | None = field(default=None, repr=False, compare=False)
+    method: Literal["measured-data"] = "measured-data"
+    loop: Loop | None = field(default=None, repr=False, compare=False, metadata=SKIP)
 
     stable_for_all_gains = False
 
@@ -105,9 +114,10 @@ class MeasuredLimits(SIResult):
         """Clockwise encirclements of ``-1`` by ``g L0`` (None when the data cannot tell).
 
         Counted from the in-range crossings below ``gain`` (twice each: the mirrored
-        half of the contour), exact for ``gain < gain_checked_up_to``.
+        half of the contour), exact for ``gain < gain_checked_up_to``; None also when
+        ``-1/g`` lies on a crossing (a marginal closed loop).
         """
-        if gain >= self.gain_checked_up_to:
+        if gain >= self.gain_checked_up_to or any(c.gain == gain for c in self.crossings):
             return None
         return -sum(2 * c.direction for c in self.crossings if c.gain < gain)
 
@@ -117,6 +127,29 @@ class MeasuredLimits(SIResult):
             if lo < gain < hi:
                 return None if hi >= self.gain_checked_up_to else hi / gain
         return 0.0 if gain < self.gain_checked_up_to else None
+
+    def _json_extra(self) -> Iterable[tuple[str, Any, str | None]]:
+        """``stable_for_all_gains`` (always False) and, for a physical plant, SI views."""
+        out: list[tuple[str, Any, str | None]] = [("stable_for_all_gains", False, "gain_unit")]
+        loop = self.loop
+        if loop is not None and loop.plant.is_physical:
+            rng = self.frequency_range_hz
+            out += [("si_unit", loop.si_unit, None),
+                    ("max_gain_si", self.max_gain_si, None),
+                    ("critical_frequency_hz", self.critical_frequency_hz, None),
+                    ("gain_checked_up_to_si", loop.gain_to_si(self.gain_checked_up_to), None),
+                    ("frequency_range_hz", rng, None)]
+        return out
+
+    def plot(self, ax: Axes | None = None, gain: float | None = None, **kw: Any) -> Axes:
+        """Nyquist locus on the measured range with the in-range crossings marked.
+
+        At ``gain``, by default the max gain (half the gain checked when the data cannot
+        assess it); see :func:`vibstab.plot.nyquist`. Needs matplotlib and the loop.
+        """
+        from .. import plot
+
+        return plot.nyquist(self, ax=ax, gain=gain, **kw)
 
     def require_assessable(self) -> MeasuredLimits:
         """Return self, or raise :class:`~vibstab.errors.CannotAssessError`."""

@@ -45,6 +45,64 @@ def _hz_axis(ax: Axes, fn: float) -> None:
     sec.set_xlabel("Frequency (Hz)")
 
 
+def figures(a: RigAnalysis, comparison: OpenLoopComparison | None = None) -> dict[str, Figure]:
+    """The figures of an analysis: ``nyquist``, ``mobility``, ``bode`` (``nyquist_measured``).
+
+    Parameters
+    ----------
+    a : RigAnalysis
+        The analysis.
+    comparison : OpenLoopComparison, optional
+        A measured open loop to overlay on the model's Nyquist plot.
+
+    Returns
+    -------
+    dict of str to matplotlib.figure.Figure
+        The Nyquist locus at the recommended gain (half the gain checked when the data
+        cannot assess the limit) with the crossings, the closed-loop mobility without
+        control, at that gain and at 99.9 % of the max gain, the Bode diagram, and the
+        measured overlay if given. Close them when done.
+    """
+    import matplotlib.pyplot as plt
+
+    loop = a.loop
+    fn = loop.plant.natural_frequency_hz
+    W = _omega_grid(a)
+    g = a.recommended_gain if a.recommended_gain is not None else 1.0
+    if a.recommended_gain is None and isinstance(a.limits, MeasuredLimits):
+        g = 0.5 * a.limits.gain_checked_up_to  # cannot assess: half the gain checked
+    unit = a.si_unit
+    out: dict[str, Figure] = {}
+
+    fig, ax = plt.subplots(figsize=(6, 5))
+    plot.nyquist(a.limits, g, ax=ax, Omega=W, label=f"{loop.gain_to_si(g):.4g} {unit}")
+    ax.set_title(f"{a.rig.name}\nopen loop at the recommended gain")
+    ax.legend()
+    out["nyquist"] = fig
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    gains = [0.0, g] + ([0.999 * a.limits.max_gain] if a.limits.max_gain else [])
+    labels = ["no control", f"recommended, {loop.gain_to_si(g):.4g} {unit}"]
+    if len(gains) == 3:
+        labels.append(f"99.9 % of max, {loop.gain_to_si(gains[2]):.4g} {unit}")
+    plot.mobility(loop, gains, ax=ax, Omega=W, labels=labels)
+    _hz_axis(ax, fn)
+    ax.legend()
+    out["mobility"] = fig
+
+    fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+    plot.bode(a.limits, g, ax=(am, ap), Omega=W, label=f"{loop.gain_to_si(g):.4g} {unit}")
+    _hz_axis(am, fn)
+    am.legend()
+    out["bode"] = fig
+
+    if comparison is not None:
+        fig, ax = plt.subplots(figsize=(6, 5))
+        nyquist_overlay(comparison, ax)
+        out["nyquist_measured"] = fig
+    return out
+
+
 def analysis_figures(
     a: RigAnalysis, out_dir: str | Path, comparison: OpenLoopComparison | None = None
 ) -> list[Path]:
@@ -62,48 +120,12 @@ def analysis_figures(
     Returns
     -------
     list of Path
-        The files written.
+        The files written (the figures of :func:`figures`, closed once saved).
     """
-    import matplotlib.pyplot as plt
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    loop = a.loop
-    fn = loop.plant.natural_frequency_hz
-    W = _omega_grid(a)
-    g = a.recommended_gain if a.recommended_gain is not None else 1.0
-    if a.recommended_gain is None and isinstance(a.limits, MeasuredLimits):
-        g = 0.5 * a.limits.gain_checked_up_to  # cannot assess: half the gain checked
-    unit = a.si_unit
-    written: list[Path] = []
-
-    fig, ax = plt.subplots(figsize=(6, 5))
-    plot.nyquist(a.limits, g, ax=ax, Omega=W, label=f"{loop.gain_to_si(g):.4g} {unit}")
-    ax.set_title(f"{a.rig.name}\nopen loop at the recommended gain")
-    ax.legend()
-    written.append(_save(fig, out / "nyquist.png"))
-
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    gains = [0.0, g] + ([0.999 * a.limits.max_gain] if a.limits.max_gain else [])
-    labels = ["no control", f"recommended, {loop.gain_to_si(g):.4g} {unit}"]
-    if len(gains) == 3:
-        labels.append(f"99.9 % of max, {loop.gain_to_si(gains[2]):.4g} {unit}")
-    plot.mobility(loop, gains, ax=ax, Omega=W, labels=labels)
-    _hz_axis(ax, fn)
-    ax.legend()
-    written.append(_save(fig, out / "mobility.png"))
-
-    fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
-    plot.bode(loop, g, ax=(am, ap), Omega=W, label=f"{loop.gain_to_si(g):.4g} {unit}")
-    _hz_axis(am, fn)
-    am.legend()
-    written.append(_save(fig, out / "bode.png"))
-
-    if comparison is not None:
-        fig, ax = plt.subplots(figsize=(6, 5))
-        nyquist_overlay(comparison, ax)
-        written.append(_save(fig, out / "nyquist_measured.png"))
-    return written
+    return [save_figure(fig, out / f"{name}.png")
+            for name, fig in figures(a, comparison).items()]
 
 
 def nyquist_overlay(c: OpenLoopComparison, ax: Axes | None = None) -> Axes:
@@ -155,7 +177,8 @@ def fit_figure(fit: FitResult) -> Figure:
     return fig
 
 
-def _save(fig: Any, path: Path) -> Path:
+def save_figure(fig: Figure, path: Path) -> Path:
+    """Write ``fig`` to ``path`` (110 dpi, tight) and close it; returns ``path``."""
     import matplotlib.pyplot as plt
 
     fig.savefig(path, dpi=110, bbox_inches="tight")
@@ -163,4 +186,6 @@ def _save(fig: Any, path: Path) -> Path:
     return path
 
 
-__all__ = ["analysis_figures", "fit_figure", "nyquist_overlay"]
+_save = save_figure  # the old private name (cli/cmd_fit.py)
+
+__all__ = ["analysis_figures", "figures", "fit_figure", "nyquist_overlay", "save_figure"]
