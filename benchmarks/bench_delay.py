@@ -8,7 +8,9 @@ feedback uniform over acceleration / velocity / displacement, ``zeta`` log-unifo
 low-pass filters with ``beta`` log-uniform on [1, 1e4], ``tau`` log-uniform on
 [1e-3, 100]. Reports the median, 99th percentile and worst time, the number over
 0.2 s and over 1 s, the largest crossing count, the loops refused (cannot assess) and
-the slowest configuration. Goal (issue 8): worst < 0.2 s.
+the slowest configuration. Each loop's time is the best of ``--repeat`` runs (default
+3), so that the load of a shared machine does not pass for the engine's cost. Goal
+(issue 8): worst < 0.2 s.
 """
 
 from __future__ import annotations
@@ -51,6 +53,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=8)
+    ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     times: list[float] = []
     counts: list[int] = []
@@ -60,12 +63,18 @@ def main() -> None:
     for cfg in random_loops(args.n, args.seed):
         loop = vs.make_loop(cfg["feedback"], cfg["zeta"], alphas=cfg["alphas"],  # type: ignore[arg-type]
                             lowpass=cfg["lowpass"], delay=cfg["delay"])  # type: ignore[arg-type]
-        t0 = time.perf_counter()
-        try:
-            counts.append(len(vs.stability_limits(loop).crossings))
-        except CannotAssessError:
+        dt = float("inf")
+        for _ in range(max(1, args.repeat)):
+            t0 = time.perf_counter()
+            try:
+                n = len(vs.stability_limits(loop).crossings)
+            except CannotAssessError:
+                n = -1
+            dt = min(dt, time.perf_counter() - t0)
+        if n < 0:
             refused += 1
-        dt = time.perf_counter() - t0
+        else:
+            counts.append(n)
         times.append(dt)
         if dt > worst[0]:
             worst = (dt, cfg)
@@ -74,6 +83,7 @@ def main() -> None:
         "benchmark": "stability_limits on random delay loops",
         "n": args.n,
         "seed": args.seed,
+        "repeat": args.repeat,
         "median_s": float(np.median(t)),
         "p99_s": float(np.percentile(t, 99)),
         "worst_s": float(t.max()),

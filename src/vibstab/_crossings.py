@@ -28,6 +28,7 @@ from ._types import FloatArray
 from .errors import CannotAssessError
 
 _PI = math.pi
+_HALF_PI = 0.5 * math.pi
 MAX_DEPTH = tol.MAX_DEPTH
 
 
@@ -47,6 +48,8 @@ class PhaseModel(Protocol):
     def phase(self, w: FloatArray) -> FloatArray: ...
 
     def phase1(self, w: float) -> float: ...
+
+    def phase_parts1(self, w: float) -> tuple[float, float]: ...
 
     def dphase1(self, w: float) -> float: ...
 
@@ -138,18 +141,36 @@ def nearest_level(phase: float) -> float:
 
 def offset(f: PhaseModel, w: float, level: float) -> float:
     """``phase(w) - level`` without cancellation."""
-    return f.phase_offset1(w, _quarters(level))
+    return _offset_from(f.phase_parts1(w), _quarters(level))
 
 
-def bracketed_root(f: PhaseModel, w1: float, w2: float, level: float) -> float | None:
+Parts = tuple[float, float]
+"""A phase as ``(Q, R)``: ``Q`` quarter turns (an integer) plus a small residual ``R``."""
+
+
+def _offset_from(parts: Parts, quarters: int) -> float:
+    return (parts[0] - quarters) * _HALF_PI + parts[1]
+
+
+def bracketed_root(
+    f: PhaseModel,
+    w1: float,
+    w2: float,
+    level: float,
+    ends: tuple[Parts, Parts] | None = None,
+) -> float | None:
     """The root of ``phase(w) = level`` bracketed by ``[w1, w2]`` (the one root finder).
 
     None if the sign change is a jump of the phase by pi, not a crossing: at a zero of
     ``L0`` on the imaginary axis (a notch) the locus passes through the origin. When
     rounding hides the sign change that the enclosure proved, the nearer end is taken.
+    ``ends`` are the phase parts at ``w1`` and ``w2`` if already known (the search
+    passes them once for all the levels of an interval).
     """
-    g1 = offset(f, w1, level)
-    g2 = offset(f, w2, level)
+    q = _quarters(level)
+    p1, p2 = ends if ends is not None else (f.phase_parts1(w1), f.phase_parts1(w2))
+    g1 = _offset_from(p1, q)
+    g2 = _offset_from(p2, q)
     if g2 == 0.0:
         return w2
     if g1 == 0.0:
@@ -159,12 +180,18 @@ def bracketed_root(f: PhaseModel, w1: float, w2: float, level: float) -> float |
         return w1 if abs(g1) < abs(g2) else w2
     if not (math.isfinite(g1) and math.isfinite(g2)):
         return None
-    root = float(brentq(lambda w: offset(f, w, level), w1, w2, xtol=1e-300,
-                        rtol=tol.BRENT_RTOL, maxiter=tol.BRENT_MAXITER))
+    seen: dict[float, float] = {}
+
+    def g(w: float) -> float:
+        seen[w] = value = _offset_from(f.phase_parts1(w), q)
+        return value
+
+    root = float(brentq(g, w1, w2, xtol=1e-300, rtol=tol.BRENT_RTOL,
+                        maxiter=tol.BRENT_MAXITER))
+    left = seen[root] if root in seen else g(root)
     rate = abs(f.dphase1(root))
     # at a true crossing the offset left is a few ulps of the frequency times the rate
-    ok = abs(offset(f, root, level)) <= tol.NOTCH_RTOL * max(rate, 1.0) * root
-    return root if ok else None
+    return root if abs(left) <= tol.NOTCH_RTOL * max(rate, 1.0) * root else None
 
 
 _refine = bracketed_root
@@ -200,8 +227,10 @@ def search(
         rlo, rhi = f.rate_bounds(a, b)
         if (rlo > 0.0 or rhi < 0.0 or depth >= MAX_DEPTH
                 or b - a <= tol.MIN_WIDTH_RTOL * b):
-            for lev in levels_crossed(pa, pb):
-                root = bracketed_root(f, a, b, lev)
+            crossed = levels_crossed(pa, pb)
+            ends = (f.phase_parts1(a), f.phase_parts1(b)) if crossed else None
+            for lev in crossed:
+                root = bracketed_root(f, a, b, lev, ends)
                 if root is None:
                     continue
                 if budget is not None:

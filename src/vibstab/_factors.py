@@ -576,6 +576,11 @@ class Terms:
         """:meth:`phase_offset` at one frequency, as a float."""
         return self.factors.phase_offset1(w, level_quarters) + self._sampled_phase1(w)
 
+    def phase_parts1(self, w: float) -> tuple[float, float]:
+        """The phase at one frequency as ``(Q, R)``: the sampled terms join ``R``."""
+        Q, R = self.factors.phase_parts1(w)
+        return Q, R + self._sampled_phase1(w)
+
     def phase_offset(self, w: FloatArray, level_quarters: int) -> FloatArray:
         """``phase(w) - level_quarters * pi/2``; the analytic part without cancellation."""
         return np.asarray(self.factors.phase_offset(w, level_quarters) + self._sampled_phase(w))
