@@ -1,6 +1,7 @@
 """`vibstab paper`: the real command, results.json schema, one audit entry per reference."""
 
 import json
+import re
 
 import pytest
 
@@ -9,15 +10,18 @@ from vibstab.paper.audit import REQUIRED_REFS
 
 TABLE_KEYS = ["table", "feedback", "highpass_filters", "zeta", "alpha", "tau", "gain_unit",
               "approx_max_gain", "exact_max_gain", "approx_critical_frequency",
-              "exact_critical_frequency"]
+              "exact_critical_frequency", "source"]
 VERDICTS = {"holds", "holds with conditions", "does not hold"}
+DERIVED = {("acceleration", n) for n in range(3, 7)} | {("velocity", n) for n in range(4, 7)} | {
+    ("displacement", n) for n in range(5, 7)}
+"""The cells of Tables 1 and 2 that the paper leaves blank ("—")."""
 
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper")
-    # the real command; a reduced set of figures keeps the test fast (tables and audit complete)
-    status = main(["paper", "--out", str(out), "--only", "fig2b,fig4a", "--jobs", "1"])
+    # the real command; a reduced set of figures keeps the test fast (tables and audit asked)
+    status = main(["paper", "--out", str(out), "--only", "fig2b,fig4a,audit", "--jobs", "1"])
     assert status == 0
     return out, json.loads((out / "results.json").read_text(encoding="utf-8"))
 
@@ -30,6 +34,15 @@ def test_files_written(built):
     html = (out / "report.html").read_text(encoding="utf-8")
     assert html.count("data:image/png;base64,") == 2
     assert "Fig. 4 caption" in html and "Table 3" in html
+    # a table of contents whose every link has its anchor; long tables collapsed
+    links = re.findall(r"<a href='#([^']+)'>", html)
+    assert {"audit", "section5", "eq16", "tables12", "table3", "fig2b", "fig4a"} <= set(links)
+    for anchor in links:
+        assert f"id='{anchor}'" in html, anchor
+    assert html.count("<details") >= 4
+    # the rows in view above the collapsed Tables 1-2 are those with the largest errors
+    view = html.split("id='tables12-table'")[1].split("<details")[0]
+    assert "unconditionally stable" not in view and view.count("<tr>") == 8 + 1
 
 
 def test_results_schema(built):
@@ -38,6 +51,9 @@ def test_results_schema(built):
     assert {r["table"] for r in res["tables"]} == {"1", "2", "3"}
     for r in res["tables"]:
         assert list(r) == TABLE_KEYS
+        assert r["source"] in ("paper", "derived")
+        assert (r["source"] == "derived") == (r["table"] != "3" and (
+            (r["feedback"], r["highpass_filters"]) in DERIVED))
         assert r["gain_unit"] in ("g/m", "g/c_crit", "g/k")
         assert (r["tau"] is None) == (r["table"] != "3")
         assert (r["alpha"] is None) == (r["table"] == "3")
@@ -92,6 +108,23 @@ def test_audit_table_cells_match_rows(built):
     assert rows[0]["exact_max_gain"] == pytest.approx(10.10298971, rel=1e-8)
     entry = next(e for e in _entries(res, "Table 1") if "velocity feedback, 2" in e["claim"])
     assert "-1.02 %" in entry["evidence"]
+
+
+def test_only_figures_skips_tables_and_expands_groups(tmp_path, capsys):
+    assert main(["paper", "--out", str(tmp_path), "--only", "fig9", "--jobs", "1",
+                 "--quiet"]) == 0
+    res = json.loads((tmp_path / "results.json").read_text(encoding="utf-8"))
+    assert res["tables"] == [] and res["audit"] == []
+    assert [f["id"] for f in res["figures"]] == ["fig9a", "fig9b"]
+    assert "audit" not in capsys.readouterr().out
+
+
+def test_only_checks_ids_before_any_work(tmp_path, capsys):
+    out = tmp_path / "never"
+    assert main(["paper", "--out", str(out), "--only", "fig4,fig7a"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "fig7a" in err and "fig4a" in err and "tables" in err
+    assert not out.exists()
 
 
 def test_bad_arguments_exit_2(tmp_path, capsys):

@@ -28,7 +28,7 @@ def test_table1_acceleration_one_filter_is_eq_6a(rows12):
 def test_table_rows_schema_and_stability(rows12):
     keys = ["table", "feedback", "highpass_filters", "zeta", "alpha", "tau", "gain_unit",
             "approx_max_gain", "exact_max_gain", "approx_critical_frequency",
-            "exact_critical_frequency"]
+            "exact_critical_frequency", "source"]
     for r in rows12:
         assert list(r.to_json()) == keys
         assert r.agrees_on_stability

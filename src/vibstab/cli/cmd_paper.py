@@ -25,7 +25,8 @@ def register(sub: Any) -> None:
     p.add_argument("--jobs", metavar="N", default=None,
                    help="processes drawing the figures (default: up to 2)")
     p.add_argument("--only", metavar="ID[,ID...]", default=None,
-                   help="draw only these figures, e.g. fig2b,fig4a (tables and audit complete)")
+                   help="build only these: figure ids (fig2b), groups (fig4 = fig4a-c), "
+                   "'tables', 'audit'; with figures only, tables and audit are skipped")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
 
@@ -33,7 +34,7 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Build the report; returns the exit status."""
     from ..errors import ParameterError
-    from ..paper.report import build
+    from ..paper.report import build, select
     from . import _args
 
     out = Path(args.out)
@@ -52,12 +53,17 @@ def run(args: argparse.Namespace) -> int:
         jobs = n
     only = None if args.only is None else [s.strip() for s in args.only.split(",") if s.strip()]
     try:
+        select(only)  # before any work
+    except ParameterError as exc:
+        bad = exc.value if isinstance(exc.value, list) else [exc.value]
+        raise ParameterError("--only", ",".join(map(str, bad)), exc.allowed) from None
+    try:
         result = build(out, progress, jobs=jobs, only=only)
     except OSError as exc:
         raise ParameterError("--out", args.out, "a writable folder", str(exc)) from None
     v = result.verdicts
+    audit = (f"; audit: {v.get('holds', 0)} hold, {v.get('holds with conditions', 0)} hold with "
+             f"conditions, {v.get('does not hold', 0)} do not hold") if v else ""
     print(f"wrote {len(result.files)} files to {result.out_dir} in {result.seconds:.1f} s "
-          f"(report.html, results.json); audit: {v.get('holds', 0)} hold, "
-          f"{v.get('holds with conditions', 0)} hold with conditions, "
-          f"{v.get('does not hold', 0)} do not hold")
+          f"(report.html, results.json){audit}")
     return 0

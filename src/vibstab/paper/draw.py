@@ -9,26 +9,65 @@ from __future__ import annotations
 import io
 import textwrap
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .figures import FigureData, Panel
+
+DPI = 200
+"""Resolution of the PNG files (print resolution; the SVG files are vector)."""
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 
-def draw_panel(panel: Panel, ax: Axes) -> Axes:
-    """Draw one panel into ``ax`` and return it."""
+def _curves(panel: Panel, ax: Axes) -> None:
     for c in panel.curves:
+        kw: dict[str, Any] = {"label": c.label, "lw": c.width}
+        if c.color is not None:
+            kw["color"] = c.color
         if panel.kind == "semilogx":
-            ax.semilogx(c.x, c.y, c.style, label=c.label, lw=1.2)
+            ax.semilogx(c.x, c.y, c.style, **kw)
+        elif panel.kind == "loglog":
+            ax.loglog(c.x, c.y, c.style, **kw)
         else:
-            ax.plot(c.x, c.y, c.style, label=c.label, lw=1.2)
+            ax.plot(c.x, c.y, c.style, **kw)
+
+
+def _critical_point(panel: Panel, ax: Axes) -> None:
+    ax.plot([panel.marker.real], [panel.marker.imag], "k+", ms=10, mew=1.5, zorder=5)
+    ax.axhline(0.0, color="0.75", lw=0.6)
+    ax.axvline(0.0, color="0.75", lw=0.6)
+
+
+def draw_inset(panel: Panel, ax: Axes) -> Axes | None:
+    """Draw ``panel.inset`` (a box around the critical point) enlarged in a corner of ``ax``.
+
+    Returns the inset Axes, or None when the panel has no inset.
+    """
+    if panel.inset is None:
+        return None
+    x0, x1, y0, y1 = panel.inset
+    sub = ax.inset_axes((0.62, 0.62, 0.36, 0.36))
+    for c in panel.curves:
+        kw: dict[str, Any] = {"lw": c.width}
+        if c.color is not None:
+            kw["color"] = c.color
+        sub.plot(c.x, c.y, c.style, **kw)
+    _critical_point(panel, sub)
+    sub.set_xlim(x0, x1)
+    sub.set_ylim(y0, y1)
+    sub.tick_params(labelsize=6)
+    sub.set_title(f"near {panel.marker.real:.3g}", fontsize=7)
+    ax.indicate_inset_zoom(sub, edgecolor="0.4")
+    return sub
+
+
+def draw_panel(panel: Panel, ax: Axes) -> Axes:
+    """Draw one panel into ``ax`` (with its inset, if any) and return it."""
+    _curves(panel, ax)
     if panel.kind == "nyquist":
-        ax.plot([-1.0], [0.0], "k+", ms=10, mew=1.5)
-        ax.axhline(0.0, color="0.75", lw=0.6)
-        ax.axvline(0.0, color="0.75", lw=0.6)
+        _critical_point(panel, ax)
     ax.set_xlabel(panel.xlabel)
     ax.set_ylabel(panel.ylabel)
     if panel.title:
@@ -38,7 +77,8 @@ def draw_panel(panel: Panel, ax: Axes) -> Axes:
     if panel.ylim is not None:
         ax.set_ylim(*panel.ylim)
     ax.grid(True, which="major", color="0.9", lw=0.5)
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(fontsize=7, loc="lower left" if panel.inset is not None else "best")
+    draw_inset(panel, ax)
     return ax
 
 
@@ -57,7 +97,7 @@ def draw(fig_data: FigureData) -> Figure:
     return fig
 
 
-def save(fig_data: FigureData, out_dir: Path, dpi: int = 110) -> tuple[list[Path], bytes, str]:
+def save(fig_data: FigureData, out_dir: Path, dpi: int = DPI) -> tuple[list[Path], bytes, str]:
     """Write ``<id>.png`` and ``<id>.svg`` into ``out_dir``.
 
     Returns
@@ -77,7 +117,13 @@ def save(fig_data: FigureData, out_dir: Path, dpi: int = 110) -> tuple[list[Path
     return [p_png, p_svg], png.getvalue(), svg.getvalue()
 
 
-def save_named(fig_data: FigureData, out_dir: str) -> tuple[list[str], bytes]:
-    """:func:`save` for a worker process: file names and the PNG bytes."""
+def build_and_save(name: str, out_dir: str) -> tuple[FigureData, list[str], bytes]:
+    """Compute figure ``name`` (:data:`~vibstab.paper.figures.FIGURES`) and :func:`save` it.
+
+    For a worker process: returns the figure's data, the file names and the PNG bytes.
+    """
+    from .figures import FIGURES
+
+    fig_data = FIGURES[name]()
     paths, png, _ = save(fig_data, Path(out_dir))
-    return [p.name for p in paths], png
+    return fig_data, [p.name for p in paths], png

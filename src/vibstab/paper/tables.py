@@ -48,7 +48,8 @@ TABLE3_FORMULAS: dict[str, tuple[str, str]] = {
 class TableRow:
     """One cell of Table 1, 2 or 3 at one parameter point.
 
-    The first eleven attributes are the ``tables`` entries of ``results.json``.
+    The first eleven attributes and ``source`` (``"paper"``, or ``"derived"`` for the
+    cells the paper leaves blank) are the ``tables`` entries of ``results.json``.
     ``approx_*`` is None where the formula says "unconditionally stable"; ``exact_*``
     is None where the engine finds the loop stable for all gains. In Table 1 rows
     the critical-frequency fields are None, in Table 2 rows the max-gain fields.
@@ -93,9 +94,9 @@ class TableRow:
         return approx_stable == self.exact_stable_for_all_gains
 
     def to_json(self) -> dict[str, Any]:
-        """The ``results.json`` entry: exactly the schema's keys."""
+        """The ``results.json`` entry: the schema's keys and ``source``."""
         d = asdict(self)
-        for k in ("formula", "source", "exact_stable_for_all_gains"):
+        for k in ("formula", "exact_stable_for_all_gains"):
             d.pop(k)
         return d
 

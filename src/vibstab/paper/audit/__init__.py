@@ -14,6 +14,27 @@ from ..tables import TableRow
 from . import section2, section3, section4, section5, section6
 from ._common import COND, FAILS, HOLDS, AuditEntry, Verdict
 
+SECTIONS: tuple[tuple[str, str], ...] = (
+    ("section2", "Section 2: the ideal loops"), ("section3", "Section 3: phase-lead"),
+    ("section4", "Section 4: phase-lag (delay)"), ("section5", "Section 5: the experiment"),
+    ("section6", "Section 6 and the Conclusions"),
+)
+"""The paper's sections, as anchors and headings of the report."""
+
+
+def paper_section(ref: str) -> str:
+    """The section anchor (``"section2"`` ... ``"section6"``) of an audit ``ref``."""
+    if ref.startswith(("Fig. 2", "Fig. 3a")):
+        return "section2"
+    if ref.startswith(("Fig. 3b", "Fig. 4", "Table 1", "Table 2", "Section 3")) or ref in (
+            "Eq. 5b", "Eq. 6a", "Eq. 6b", "Eq. 8", "Eq. 10"):
+        return "section3"
+    if ref.startswith(("Eq. 1", "Table 3", "Fig. 5", "Fig. 6")):
+        return "section4"
+    if ref.startswith(("Fig. 8", "Fig. 9")):
+        return "section5"
+    return "section6"
+
 
 def audit(rows: list[TableRow]) -> list[AuditEntry]:
     """Check every claim; ``rows`` are the tables from :func:`vibstab.paper.tables.all_rows`.
@@ -37,4 +58,5 @@ REQUIRED_REFS: tuple[str, ...] = (
 """References that the audit must cover (issue 3)."""
 
 
-__all__ = ["COND", "FAILS", "HOLDS", "REQUIRED_REFS", "AuditEntry", "Verdict", "audit"]
+__all__ = ["COND", "FAILS", "HOLDS", "REQUIRED_REFS", "SECTIONS", "AuditEntry", "Verdict",
+           "audit", "paper_section"]
