@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._results import DictResult
 from .._types import GAIN_UNITS, QUANTITIES, FloatArray, Quantity
 from ..errors import ParameterError
 
@@ -38,7 +39,7 @@ BASE_GAIN = {"acceleration": 1.0, "velocity": 2.0, "displacement": 1.0}
 
 
 @dataclass(frozen=True)
-class ChainStructure:
+class ChainStructure(DictResult):
     """The fixed structure of an instrument chain swept by a stability map.
 
     Parameters
@@ -196,6 +197,21 @@ def logmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
         b2 = b * b
         sq = sq * (b2 / (b2 + w2))
     return np.asarray(0.5 * np.log(sq))
+
+
+def sq_magnitude(s: ChainStructure, p: Params, u: FloatArray) -> FloatArray:
+    """``|L0|^2`` at ``u = w^2``, a product of positive factors (no cancellation)."""
+    re = 1.0 - u
+    sq = (s.k0 * s.k0) / (re * re + 4.0 * p.zeta * p.zeta * u)
+    if s.nz:
+        sq = sq * u**s.nz
+    for a in p.alphas:
+        a2u = a * a * u
+        sq = sq * (a2u / (1.0 + a2u))
+    for b in p.betas:
+        b2 = b * b
+        sq = sq * (b2 / (b2 + u))
+    return np.asarray(sq)
 
 
 def dlogmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:

@@ -62,16 +62,16 @@ def u_polynomial(s: ChainStructure, p: Params) -> list[FloatArray]:
 def rational_roots(s: ChainStructure, p: Params) -> list[FloatArray] | None:
     """Initial crossing frequencies of a rational chain, one array per level.
 
-    Returns the estimates in the order of :meth:`ChainStructure.levels_rational`
-    (NaN where the closed form fails), or None when the degree is above 3.
+    Returns the estimates of ``u = w^2`` in the order of
+    :meth:`ChainStructure.levels_rational` (NaN where the closed form fails), or
+    None when the degree is above 3.
     """
     c = u_polynomial(s, p)
     deg = len(c) - 1
     if deg == 0:
         return []
     if deg == 1:
-        u = -c[0] / c[1]
-        return [np.sqrt(u)]
+        return [-c[0] / c[1]]
     if deg == 2:
         c0, c1, c2 = c
         disc = c1 * c1 - 4.0 * c0 * c2
@@ -80,13 +80,64 @@ def rational_roots(s: ChainStructure, p: Params) -> list[FloatArray] | None:
         q = -0.5 * (c1 + np.copysign(sq, c1))
         u1 = q / c2
         u2 = c0 / q
-        lo = np.minimum(u1, u2)
-        hi = np.maximum(u1, u2)
-        with np.errstate(invalid="ignore"):
-            return [np.sqrt(lo), np.sqrt(hi)]
+        return [np.minimum(u1, u2), np.maximum(u1, u2)]
     if deg == 3:
-        return [np.sqrt(u) for u in _real_cubic_roots(*c)]
+        return _real_cubic_roots(*c)
     return None
+
+
+ROOT_RADIUS = 2.0**-40
+"""Relative radius (about 9.1e-13) of the bracket that certifies a polynomial root."""
+
+
+def certify_roots(
+    c: list[FloatArray], u: FloatArray, index: int, n_ops: int
+) -> tuple[FloatArray, np.ndarray]:
+    """Refine the ``index``-th root (ascending) ``u`` of ``p(u) = sum c_k u^k`` and certify it.
+
+    Up to four Newton steps on ``p``; then ``p`` is evaluated at
+    ``u (1 -+ ROOT_RADIUS)``. The root is certified where both signs exceed the
+    rounding bound ``2 (2 n_c + n_ops + 4) eps sum |c_k| u^k`` (``n_c``
+    coefficients, ``n_ops`` factors of ``E``), differ, and the sign below is
+    ``(-1)^index`` (:mod:`vibstab.maps._kernels` gives the argument; for a cubic, the
+    caller also checks that the brackets of roots 0 and 2 are disjoint).
+
+    Returns
+    -------
+    (u, ok)
+        The refined roots and where they are certified.
+    """
+    nc = len(c)
+    err = 2.0 * (2 * nc + n_ops + 4) * _EPS
+
+    def sign(x: FloatArray) -> FloatArray:
+        p = c[-1]
+        sa = np.abs(c[-1])
+        for ck in reversed(c[:-1]):
+            p = p * x + ck
+            sa = sa * x + np.abs(ck)
+        return np.where(np.abs(p) <= err * sa, 0.0, np.sign(p))
+
+    u = np.array(u, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        live = np.isfinite(u) & (u > 0.0)
+        valid = live.copy()
+        for _ in range(4):
+            p = c[-1]
+            dp = np.zeros_like(u)
+            for ck in reversed(c[:-1]):
+                dp = dp * u + p
+                p = p * u + ck
+            un = u - p / dp
+            move = live & np.isfinite(un) & (un > 0.0)
+            valid &= move | ~live
+            live = move & ~(np.abs(un - u) <= 4.0 * _EPS * u)
+            u = np.where(move, un, u)
+        want = 1.0 if index % 2 == 0 else -1.0
+        below = sign(u * (1.0 - ROOT_RADIUS))
+        above = sign(u * (1.0 + ROOT_RADIUS))
+        ok = valid & (below == want) & (above == -want)
+    return u, ok
 
 
 def _real_cubic_roots(
@@ -96,7 +147,7 @@ def _real_cubic_roots(
 
     The smallest root is recomputed from the product of the roots, ``-c0/c3``, which
     keeps it accurate when the roots are far apart. The results are only first
-    guesses: the caller certifies each on the phase.
+    guesses: the caller refines and certifies each (:func:`certify_roots`).
     """
     b, c, d = c2 / c3, c1 / c3, c0 / c3
     shift = b / 3.0
@@ -114,48 +165,7 @@ def _real_cubic_roots(
         mid = r1 + r2 + r3 - lo - hi
         small = -d / (mid * hi)
     lo = np.where(np.isfinite(small) & (small > 0.0), small, lo)
-    out = []
-    for r in (lo, mid, hi):
-        for _ in range(2):  # Newton on the cubic: cheap, and it fixes Viete's cancellation
-            f = ((c3 * r + c2) * r + c1) * r + c0
-            df = (3.0 * c3 * r + 2.0 * c2) * r + c1
-            with np.errstate(invalid="ignore", divide="ignore"):
-                nr = r - f / df
-            r = np.where(np.isfinite(nr) & (nr > 0.0), nr, r)
-        out.append(r)
-    return out
-
-
-def polish(
-    s: ChainStructure, p: Params, w: FloatArray, quarters: int, steps: int = 4
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Certify a close estimate ``w`` of the root of ``phi(w) = quarters pi/2``.
-
-    The offset and rate are evaluated at ``w``; where the offset is not yet within
-    tolerance, up to ``steps`` Newton steps are taken on that subset only.
-    Returns ``(w, offset, rate, certified)`` at the last point evaluated (the
-    caller carries the magnitude to the exact root to first order).
-    """
-    level = quarters * _HALF_PI
-    w = np.array(w, dtype=float)
-    g = phase(s, p, w) - level
-    d = dphase(s, p, w)
-    ok = np.isfinite(g) & (w > 0.0) & (np.abs(g) <= _tolerance(w, d))
-    idx = np.flatnonzero(~ok)
-    for _ in range(steps):
-        if idx.size == 0:
-            break
-        sub = p.take(idx)
-        wi = w[idx] - g[idx] / d[idx]
-        good = np.isfinite(wi) & (wi > 0.0)
-        wi = np.where(good, wi, w[idx])
-        gi = phase(s, sub, wi) - level
-        di = dphase(s, sub, wi)
-        w[idx], g[idx], d[idx] = wi, gi, di
-        fine = good & (np.abs(gi) <= _tolerance(wi, di))
-        ok[idx] = fine
-        idx = idx[~fine]
-    return w, g, d, ok.astype(float)
+    return [lo, mid, hi]
 
 
 def bracketed_newton(

@@ -9,27 +9,109 @@ path cannot certify are handed to the scalar engine and counted.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+import os
+import sys
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._results import SKIP, DictResult
 from .._types import FloatArray
 from ..errors import ParameterError
-from ._chain import ChainStructure, Params, dlogmag, logmag, monotone_from, phase
-from ._solve import bracketed_newton, polish, rational_roots
+from ._chain import (
+    ChainStructure,
+    Params,
+    dlogmag,
+    logmag,
+    monotone_from,
+    phase,
+    sq_magnitude,
+)
+from ._solve import (
+    ROOT_RADIUS,
+    bracketed_newton,
+    certify_roots,
+    rational_roots,
+    u_polynomial,
+)
 
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
 DEFAULT_CHUNK = 16384
 MAX_DELAY_CROSSINGS = 4000
 """Crossings followed per configuration with a delay before giving it to the scalar engine."""
+Backend = Literal["auto", "numba", "numpy"]
+BACKEND_ENV = "VIBSTAB_MAP_BACKEND"
+"""Environment variable choosing the default backend (``auto``, ``numba`` or ``numpy``)."""
+NUMBA_MIN_CONFIGS = {False: 2_000_000, True: 200_000}
+"""``auto`` imports numba for maps of at least this many configurations (rational, delay).
+
+Importing numba and loading its cached kernels costs about 0.5 s; the NumPy path
+spends that on about 2e6 rational or 2e5 delay configurations
+(``docs/notes/issue-13.md``). Once numba is imported, ``auto`` always uses it.
+"""
 
 
-@dataclass(frozen=True)
-class MapResult:
+def numba_available() -> bool:
+    """Whether numba can be imported (the ``[map]`` extra installs it)."""
+    if "numba" in sys.modules:
+        return True
+    import importlib.util
+
+    return importlib.util.find_spec("numba") is not None
+
+
+def backend(choice: str | None = None, size: int = 0, delay: bool = False) -> str:
+    """The backend that computes a map: ``"numba"`` or ``"numpy"``.
+
+    Parameters
+    ----------
+    choice : {"auto", "numba", "numpy"}, optional
+        Default: the environment variable ``VIBSTAB_MAP_BACKEND``, else ``"auto"``.
+        ``"auto"`` picks numba when it is installed and either already imported or
+        the map has at least :data:`NUMBA_MIN_CONFIGS` configurations.
+    size : int
+        Number of configurations of the map.
+    delay : bool
+        Whether the chain has a delay.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown choice, or ``"numba"`` when numba is not installed.
+
+    Examples
+    --------
+    >>> backend("numpy")
+    'numpy'
+    """
+    if choice is None:
+        choice = os.environ.get(BACKEND_ENV, "auto") or "auto"
+    if choice not in ("auto", "numba", "numpy"):
+        raise ParameterError("backend", choice, "'auto', 'numba' or 'numpy'")
+    if choice == "numpy":
+        return "numpy"
+    if choice == "numba":
+        if not numba_available():
+            raise ParameterError("backend", choice, "'numpy' or 'auto' (numba is not "
+                                 "installed: pip install 'vibstab[map]')")
+        return "numba"
+    if not numba_available():
+        return "numpy"
+    if "numba" in sys.modules or size >= NUMBA_MIN_CONFIGS[delay]:
+        return "numba"
+    return "numpy"
+
+
+@dataclass(frozen=True, eq=False)
+class MapResult(DictResult):
     """Stability limits of one chain structure over broadcast parameter arrays.
+
+    Two results are equal when they have the same structure and the same arrays
+    (NaN equal to NaN).
 
     Attributes
     ----------
@@ -46,18 +128,44 @@ class MapResult:
         Whether every gain > 0 is stable.
     fallback : ndarray of bool
         Where the scalar engine gave the answer (the fast path could not certify it).
+
+    Examples
+    --------
+    >>> r = stability_map(ChainStructure("velocity", 1), 0.05, [[10.0, 20.0]])
+    >>> r == r, r.to_dict()["max_gain"], r.to_dict()["n_fallback"]
+    (True, [None, None], 0)
     """
 
     structure: ChainStructure
     max_gain: FloatArray
     critical_frequency: FloatArray
     stable_for_all_gains: np.ndarray
-    fallback: np.ndarray = field(repr=False)
+    fallback: np.ndarray = field(repr=False, metadata=SKIP)
+
+    __hash__ = None  # type: ignore[assignment]
 
     @property
     def n_fallback(self) -> int:
         """Number of configurations computed by the scalar engine."""
         return int(np.count_nonzero(self.fallback))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, MapResult):
+            return NotImplemented
+        return self.structure == other.structure and all(
+            np.shape(a) == np.shape(b) and np.array_equal(a, b, equal_nan=a.dtype.kind == "f")
+            for a, b in (
+                (self.max_gain, other.max_gain),
+                (self.critical_frequency, other.critical_frequency),
+                (self.stable_for_all_gains, other.stable_for_all_gains),
+                (self.fallback, other.fallback),
+            )
+        )
+
+    def _json_extra(self) -> Iterable[tuple[str, Any, str | None]]:
+        return (("gain_unit", self.structure.gain_unit, "structure"),
+                ("shape", list(self.max_gain.shape), "gain_unit"),
+                ("n_fallback", self.n_fallback, None))
 
     def __repr__(self) -> str:
         return (f"MapResult({self.structure.describe()}; shape={self.max_gain.shape}, "
@@ -80,6 +188,7 @@ def stability_map(
     *,
     chunk: int = DEFAULT_CHUNK,
     progress: Callable[[int], None] | None = None,
+    backend: Backend | None = None,
 ) -> MapResult:
     """Exact stability limits of ``structure`` over broadcast parameter arrays.
 
@@ -99,6 +208,9 @@ def stability_map(
         Configurations computed at once; bounds the working memory.
     progress : callable, optional
         Called with the number of configurations finished after each chunk.
+    backend : {"auto", "numba", "numpy"}, optional
+        Compiled kernels or NumPy (see :func:`backend`); both give the same numbers
+        to 1e-12 relative.
 
     Returns
     -------
@@ -154,6 +266,7 @@ def stability_map(
             _check(name, x)
     shape = arrays[0].shape
     size = int(np.prod(shape))
+    chunk_fn = _chunk if _backend(backend, size, structure.delay) == "numpy" else _numba_chunk
     gmax = np.empty(size)
     crit = np.empty(size)
     stable = np.empty(size, dtype=bool)
@@ -164,7 +277,7 @@ def stability_map(
         sl = slice(start, min(start + chunk, size))
         flat = [_gather(x, sl, shape) for x in arrays]
         p = Params(flat[0], tuple(flat[1 : 1 + na]), tuple(flat[1 + na : 1 + na + nb]), flat[-1])
-        g, w, st, bad = _chunk(structure, p)
+        g, w, st, bad = chunk_fn(structure, p)
         if np.any(bad):
             _scalar_fill(structure, p.take(np.flatnonzero(bad)), g, w, st, bad)
         gmax[sl], crit[sl], stable[sl], fb[sl] = g, w, st, bad
@@ -186,6 +299,51 @@ def _gather(x: FloatArray, sl: slice, shape: tuple[int, ...]) -> FloatArray:
         return np.full(sl.stop - sl.start, x.flat[0])
     at = np.unravel_index(np.arange(sl.start, sl.stop), shape)
     return np.ascontiguousarray(x[at])
+
+
+_backend = backend
+
+
+def _numba_chunk(
+    s: ChainStructure, p: Params
+) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
+    """The compiled kernels of :mod:`vibstab.maps._kernels` on one chunk."""
+    from . import _kernels as kn
+
+    n = p.zeta.size
+    gmax = np.empty(n)
+    crit = np.empty(n)
+    bad = np.zeros(n, dtype=np.bool_)
+    stable = np.zeros(n, dtype=bool)
+    al = kn.as_rows(p.alphas, n)
+    be = kn.as_rows(p.betas, n)
+    zeta = np.ascontiguousarray(p.zeta)
+    if s.delay:
+        kn.delay_kernel(s.nz, s.k0, s.quarters_at_zero, s.quarters_at_infinity,
+                        s.first_odd_level(), s.magnitude_at_infinity, MAX_DELAY_CROSSINGS,
+                        zeta, al, be, np.ascontiguousarray(p.tau), gmax, crit, bad)
+        return gmax, crit, stable, bad
+    odd = s.odd_levels_rational()
+    if not odd:
+        return np.full(n, np.inf), np.full(n, np.nan), np.ones(n, bool), bad
+    levels = s.levels_rational()
+    mask = [int(q in odd) for q in levels]
+    if len(levels) <= 3:  # closed forms: the fast kernel, the full one where it declines
+        todo = np.zeros(n, dtype=np.bool_)
+        m0, m1, m2 = [*mask, 0, 0][:3]
+        kn.rational_fast_kernel(s.nz, s.k0, s.quarters_at_zero, m0, m1, m2, len(levels),
+                                zeta, al, be, gmax, crit, todo)
+        idx = np.flatnonzero(todo)
+        if idx.size == 0:
+            return gmax, crit, stable, bad
+    else:
+        idx = np.arange(n)
+    g, w, b = np.empty(idx.size), np.empty(idx.size), np.zeros(idx.size, dtype=np.bool_)
+    kn.rational_kernel(s.nz, s.k0, s.quarters_at_zero, np.array(levels, dtype=np.int64),
+                       np.array(mask, dtype=np.int64), zeta[idx], np.ascontiguousarray(al[:, idx]),
+                       np.ascontiguousarray(be[:, idx]), g, w, b)
+    gmax[idx], crit[idx], bad[idx] = g, w, b
+    return gmax, crit, stable, bad
 
 
 def _chunk(s: ChainStructure, p: Params) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
@@ -214,22 +372,38 @@ def _rational_chunk(
     crit = np.full(n, np.nan)
     bad = np.zeros(n, dtype=bool)
     est = rational_roots(s, p)
+    roots: dict[int, tuple[FloatArray, np.ndarray]] = {}
+    if est is not None:  # certified on the polynomial, as in the compiled kernel
+        coeffs = u_polynomial(s, p)
+        for i, q in enumerate(levels):
+            if q in odd:
+                roots[i] = certify_roots(coeffs, est[i], i, 3 + s.highpass + s.lowpass)
+        if len(levels) == 3 and levels[0] in odd:  # a cubic: brackets of roots 0, 2 disjoint
+            (u0, ok0), (u2, ok2) = roots[0], roots[2]
+            apart = u0 * (1.0 + ROOT_RADIUS) < u2 * (1.0 - ROOT_RADIUS)
+            roots[0], roots[2] = (u0, ok0 & apart), (u2, ok2 & apart)
     prev = np.zeros(n)
     for i, q in enumerate(levels):
         if q not in odd:
             continue
         if est is not None:
-            w, g, d, cert = polish(s, p, est[i], q)
-            retry = np.flatnonzero(cert == 0)
+            u, ok = roots[i]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                logm = 0.5 * np.log(sq_magnitude(s, p, u))
+                w = np.sqrt(u)
+            retry = np.flatnonzero(~ok)
             if retry.size:  # closed form too inaccurate here: bracket on the phase instead
                 sub = p.take(retry)
                 wr, gr, dr, cr = _generic_level(s, sub, q, np.zeros(retry.size))
-                w[retry], g[retry], d[retry], cert[retry] = wr, gr, dr, cr
+                w[retry] = wr
+                logm[retry] = _corrected_logmag(s, sub, wr, gr, dr)
+                ok = ok.copy()
+                ok[retry] = cr > 0
         else:
             w, g, d, cert = _generic_level(s, p, q, prev)
             prev = np.where(cert > 0, w, prev)
-        logm = _corrected_logmag(s, p, w, g, d)
-        ok = cert > 0
+            logm = _corrected_logmag(s, p, w, g, d)
+            ok = cert > 0
         bad |= ~ok
         better = ok & (logm > best)
         best = np.where(better, logm, best)

@@ -1,0 +1,653 @@
+"""Compiled (numba) kernels of the map engine: one fused loop per chunk, no temporaries.
+
+This module imports numba; :mod:`vibstab.maps.engine` imports it only when the
+compiled path is chosen (see :func:`vibstab.maps.engine.backend`). Each kernel runs
+the algorithm of the NumPy path (:mod:`vibstab.maps._chain`, :mod:`vibstab.maps._solve`)
+configuration by configuration, with one change for rational chains of degree <= 3:
+the closed-form root in ``u = w^2`` is refined by Newton's method on the crossing
+polynomial itself and *certified by a sign change* of that polynomial, instead of
+on the phase. That needs no ``arctan`` at all, which is what makes it fast:
+
+* The coefficients ``e_k`` of ``E(x) = (x^2 + 2 zeta x + 1) prod(1 + a_i x)
+  prod(b_j + x)`` are sums of positive products, each with relative error at most
+  ``gamma_n = n eps/(1 - n eps)`` (``n`` operations). Horner's rule on
+  ``p(u) = sum c_k u^k`` adds at most ``gamma_{2d}`` times ``sum |c_k| u^k``
+  ([1]_, Sec. 5.1). So when ``|fl(p(u))|`` exceeds the bound
+  ``beta(u) = 2 (2 d + n + 4) eps sum |c_k| u^k``, the sign of ``p(u)`` is the
+  computed sign.
+* If ``p`` has certified opposite signs at ``u (1 - delta)`` and ``u (1 + delta)``,
+  a root lies between them. ``p`` has exactly ``d`` positive roots, one per level
+  (the phase is strictly decreasing; :mod:`vibstab.maps._chain`), so ``d`` disjoint
+  certified brackets locate every root, and their order assigns the levels.
+* ``|L0|^2`` is then evaluated at the root as a product of positive factors.
+
+Where a bracket cannot be certified (the closed form was too inaccurate, or the
+degree is above 3), the phase route of the NumPy path is used for that level: a
+bracket on the phase and safeguarded Newton, certified by the phase offset. Delay
+chains use that route throughout. What neither certifies is flagged for the scalar
+engine, exactly as on the NumPy path.
+
+References
+----------
+.. [1] N. J. Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed.,
+   SIAM, 2002.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit  # type: ignore[import-untyped,unused-ignore]
+
+from .._types import FloatArray
+from ._solve import CERTIFY_RAD, ROOT_RADIUS
+
+_HALF_PI = 0.5 * math.pi
+_TWO_PI = 2.0 * math.pi
+_EPS = float(np.finfo(float).eps)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _phase(a_rad, zeta, al, be, i, tau, w):  # type: ignore[no-untyped-def]
+    """Phase minus its value at 0 (``a_rad``) and its rate at ``w`` (tau = 0: rational)."""
+    re = (1.0 - w) * (1.0 + w)
+    im = 2.0 * zeta * w
+    ph = a_rad - math.atan2(im, re)
+    rate = -2.0 * zeta * (1.0 + w * w) / (re * re + im * im)
+    for k in range(al.shape[0]):
+        a = al[k, i]
+        aw = a * w
+        ph -= math.atan(aw)
+        rate -= a / (1.0 + aw * aw)
+    for k in range(be.shape[0]):
+        b = be[k, i]
+        ph -= math.atan(w / b)
+        rate -= b / (b * b + w * w)
+    ph -= _TWO_PI * tau * w
+    rate -= _TWO_PI * tau
+    return ph, rate
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _logmag_corrected(nz, k0, zeta, al, be, i, w, g, d):  # type: ignore[no-untyped-def]
+    """``log|L0|`` carried from ``w`` to the crossing ``w - g/d`` (first order)."""
+    re = (1.0 - w) * (1.0 + w)
+    im = 2.0 * zeta * w
+    w2 = w * w
+    q = re * re + im * im
+    sq = (k0 * k0) / q
+    for _ in range(nz):
+        sq *= w2
+    slope = (2.0 * w * re - 2.0 * zeta * im) / q + nz / w
+    for k in range(al.shape[0]):
+        a = al[k, i]
+        aw2 = a * a * w2
+        sq *= aw2 / (1.0 + aw2)
+        slope += 1.0 / (w * (1.0 + aw2))
+    for k in range(be.shape[0]):
+        b2 = be[k, i] * be[k, i]
+        sq *= b2 / (b2 + w2)
+        slope -= w / (b2 + w2)
+    return 0.5 * math.log(sq) - slope * (g / d)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _tol(w, rate):  # type: ignore[no-untyped-def]
+    return max(CERTIFY_RAD, 16.0 * _EPS * w * abs(rate))
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _bracketed_newton(a_rad, zeta, al, be, i, tau, level, lo, hi, x0):  # type: ignore[no-untyped-def]
+    """Scalar :func:`vibstab.maps._solve.bracketed_newton`: (w, offset, rate, certified)."""
+    x = min(max(x0, lo), hi)
+    last = math.inf
+    g = math.nan
+    d = math.nan
+    done = False
+    for _ in range(200):
+        ph, d = _phase(a_rad, zeta, al, be, i, tau, x)
+        g = ph - level
+        if g > 0.0:
+            lo = x
+        if g < 0.0:
+            hi = x
+        step = g / d
+        xn = x - step
+        inside = (xn > lo) and (xn < hi)
+        ag = abs(g)
+        slow = ag > 0.5 * last
+        last = ag
+        if g == 0.0 or (inside and abs(step) <= 4.0 * _EPS * x) or (hi - lo <= 2 * _EPS * hi):
+            done = True
+            break
+        if inside and not slow:
+            x = xn
+        elif lo > 0.0 and hi > 4.0 * lo:
+            x = math.sqrt(lo * hi)
+        else:
+            x = 0.5 * (lo + hi)
+    ok = done and math.isfinite(x) and x > 0.0 and abs(g) <= _tol(x, d)
+    return x, g, d, ok
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _generic_level(a_rad, zeta, al, be, i, level, prev):  # type: ignore[no-untyped-def]
+    """Scalar ``engine._generic_level``: bracket one rational crossing, then Newton."""
+    lo = 1.0
+    hi = 1.0
+    for k in range(al.shape[0]):
+        s = 1.0 / al[k, i]
+        lo = min(lo, s)
+        hi = max(hi, s)
+    for k in range(be.shape[0]):
+        s = be[k, i]
+        lo = min(lo, s)
+        hi = max(hi, s)
+    lo = max(lo * 1e-3, prev)
+    hi = hi * 1e3
+    for _ in range(60):
+        low = _phase(a_rad, zeta, al, be, i, 0.0, lo)[0] <= level
+        high = _phase(a_rad, zeta, al, be, i, 0.0, hi)[0] >= level
+        if not (low or high):
+            break
+        if low:
+            lo = lo / 16.0
+        if high:
+            hi = hi * 16.0
+    return _bracketed_newton(a_rad, zeta, al, be, i, 0.0, level, lo, hi, math.sqrt(lo * hi))
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _horner(c, nc, u):  # type: ignore[no-untyped-def]
+    """``p(u)`` and ``p'(u)`` by Horner's rule."""
+    p = c[nc - 1]
+    dp = 0.0
+    for k in range(nc - 2, -1, -1):
+        dp = dp * u + p
+        p = p * u + c[k]
+    return p, dp
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _sign(c, nc, u, err):  # type: ignore[no-untyped-def]
+    """The certified sign of ``p(u)`` (+1 or -1), 0 when rounding could change it."""
+    p = c[nc - 1]
+    s = abs(p)
+    for k in range(nc - 2, -1, -1):
+        p = p * u + c[k]
+        s = s * u + abs(c[k])
+    if abs(p) <= err * s:
+        return 0
+    return 1 if p > 0.0 else -1
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _certify(c, nc, u, index, err):  # type: ignore[no-untyped-def]
+    """Newton-refine the root ``u`` of ``p`` and certify it is the ``index``-th (ascending).
+
+    Returns ``(u, ok)``. ``ok`` says that ``p`` changes sign, with signs certified
+    against rounding, between ``u (1 -+ ROOT_RADIUS)``, the sign below being
+    ``(-1)^index`` (``p(0) = c_0 > 0``): an odd number of roots below, or an even
+    one, as the ``index``-th root needs.
+    """
+    if not (u > 0.0 and math.isfinite(u)):
+        return u, False
+    for _ in range(4):
+        p, dp = _horner(c, nc, u)
+        un = u - p / dp
+        if not (un > 0.0 and math.isfinite(un)):
+            return u, False
+        done = abs(un - u) <= 4.0 * _EPS * u
+        u = un
+        if done:
+            break
+    below = _sign(c, nc, u * (1.0 - ROOT_RADIUS), err)
+    above = _sign(c, nc, u * (1.0 + ROOT_RADIUS), err)
+    want = 1 if index % 2 == 0 else -1
+    return u, below == want and above == -want
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _sq_mag_factors(nz, k0, zeta, al, be, i, u):  # type: ignore[no-untyped-def]
+    """``|L0|^2`` one factor at a time (the rare case where the products leave range)."""
+    re = 1.0 - u
+    sq = (k0 * k0) / (re * re + 4.0 * zeta * zeta * u)
+    for _ in range(nz):
+        sq *= u
+    for k in range(al.shape[0]):
+        a2u = al[k, i] * al[k, i] * u
+        sq *= a2u / (1.0 + a2u)
+    for k in range(be.shape[0]):
+        b2 = be[k, i] * be[k, i]
+        sq *= b2 / (b2 + u)
+    return sq
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _sq_mag(nz, k0, zeta, al, be, i, u):  # type: ignore[no-untyped-def]
+    """``|L0|^2`` at ``u = w^2``: a ratio of products of positive factors.
+
+    Each factor is at most about 1e32 in the parameter domain, but the products
+    are checked: outside ``[1e-200, 1e200]`` the factors are taken one at a time.
+    """
+    re = 1.0 - u
+    num = k0 * k0
+    den = re * re + 4.0 * zeta * zeta * u
+    for _ in range(nz):
+        num *= u
+    for k in range(al.shape[0]):
+        a2u = al[k, i] * al[k, i] * u
+        num *= a2u
+        den *= 1.0 + a2u
+    for k in range(be.shape[0]):
+        b2 = be[k, i] * be[k, i]
+        num *= b2
+        den *= b2 + u
+    if 1e-200 < num < 1e200 and 1e-200 < den < 1e200:
+        return num / den
+    return _sq_mag_factors(nz, k0, zeta, al, be, i, u)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _roots(c, nc, est):  # type: ignore[no-untyped-def]
+    """Closed-form roots (ascending) of degree ``nc - 1 <= 3`` into ``est`` (NaN on failure)."""
+    deg = nc - 1
+    if deg == 1:
+        est[0] = -c[0] / c[1]
+    elif deg == 2:
+        c0, c1, c2 = c[0], c[1], c[2]
+        disc = c1 * c1 - 4.0 * c0 * c2
+        if disc < 0.0:
+            est[0] = math.nan
+            est[1] = math.nan
+            return
+        q = -0.5 * (c1 + math.copysign(math.sqrt(disc), c1))
+        u1 = q / c2
+        u2 = c0 / q
+        est[0] = min(u1, u2)
+        est[1] = max(u1, u2)
+    else:
+        b, cc, d = c[2] / c[3], c[1] / c[3], c[0] / c[3]
+        shift = b / 3.0
+        p = cc - b * shift
+        q = (2.0 * shift * shift - cc) * shift + d
+        if not p < 0.0:
+            est[0] = math.nan
+            est[1] = math.nan
+            est[2] = math.nan
+            return
+        m = 2.0 * math.sqrt(-p / 3.0)
+        arg = min(max(3.0 * q / (p * m), -1.0), 1.0)
+        theta = math.acos(arg) / 3.0
+        r3 = m * math.cos(theta) - shift
+        r2 = m * math.cos(theta - 2.0 * math.pi / 3.0) - shift
+        r1 = m * math.cos(theta + 2.0 * math.pi / 3.0) - shift
+        lo = min(min(r1, r2), r3)
+        hi = max(max(r1, r2), r3)
+        mid = r1 + r2 + r3 - lo - hi
+        small = -d / (mid * hi)
+        if math.isfinite(small) and small > 0.0:
+            lo = small
+        est[0] = lo
+        est[1] = mid
+        est[2] = hi
+
+
+@njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
+def rational_kernel(  # type: ignore[no-untyped-def]
+    nz, k0, a_quarters, quarters, odd_mask, zeta, al, be, gmax, crit, bad
+):
+    """Max gain and critical frequency of each rational configuration (in place).
+
+    ``quarters[k]`` is the ``k``-th level crossed (ascending frequency) in quarter
+    turns, ``odd_mask[k]`` 1 where it is an odd multiple of pi; ``bad[i]`` is set
+    where nothing certified the answer.
+    """
+    n = zeta.shape[0]
+    n_levels = quarters.shape[0]
+    na = al.shape[0]
+    nb = be.shape[0]
+    ne = 3 + na + nb
+    e = np.empty(ne)
+    c = np.empty(ne)
+    est = np.empty(4)
+    uu = np.empty(4)
+    okk = np.zeros(4, dtype=np.bool_)
+    start = 0 if a_quarters % 2 == 1 else 1
+    nc = (ne - start + 1) // 2
+    a_rad = a_quarters * _HALF_PI
+    err = 2.0 * (2 * nc + ne + 4) * _EPS
+    closed = nc - 1 <= 3
+    pair = nc - 1 == 3 and odd_mask[0] == 1  # cubic with odd levels 0 and 2
+    for i in range(n):
+        z = zeta[i]
+        e[0] = 1.0
+        e[1] = 2.0 * z
+        e[2] = 1.0
+        m = 3
+        for k in range(na):  # times (1 + a x)
+            a = al[k, i]
+            e[m] = a * e[m - 1]
+            for j in range(m - 1, 0, -1):
+                e[j] = e[j] + a * e[j - 1]
+            m += 1
+        for k in range(nb):  # times (b + x)
+            b = be[k, i]
+            e[m] = e[m - 1]
+            for j in range(m - 1, 0, -1):
+                e[j] = b * e[j] + e[j - 1]
+            e[0] = b * e[0]
+            m += 1
+        for k in range(nc):
+            c[k] = e[start + 2 * k] if k % 2 == 0 else -e[start + 2 * k]
+        if closed:
+            _roots(c, nc, est)
+            for lv in range(n_levels):
+                if odd_mask[lv] == 1:
+                    uu[lv], okk[lv] = _certify(c, nc, est[lv], lv, err)
+            if pair and okk[0] and okk[2] and not uu[0] * (1.0 + ROOT_RADIUS) < uu[2] * (
+                1.0 - ROOT_RADIUS
+            ):
+                okk[0] = False
+                okk[2] = False
+        best = -1.0
+        w_best = math.nan
+        failed = False
+        prev_w = 0.0
+        for lv in range(n_levels):
+            if odd_mask[lv] == 0:
+                continue
+            if closed and okk[lv]:  # certified on the polynomial
+                sq = _sq_mag(nz, k0, z, al, be, i, uu[lv])
+                w = math.sqrt(uu[lv])
+            else:  # the phase route, as on the NumPy path
+                level = quarters[lv] * _HALF_PI
+                w, g, d, ok = _generic_level(a_rad, z, al, be, i, level,
+                                             0.0 if closed else prev_w)
+                if not ok:
+                    failed = True
+                    continue
+                prev_w = w
+                sq = math.exp(2.0 * _logmag_corrected(nz, k0, z, al, be, i, w, g, d))
+            if sq > best:
+                best = sq
+                w_best = w
+        bad[i] = failed
+        gmax[i] = 1.0 / math.sqrt(best) if best > 0.0 else math.inf
+        crit[i] = w_best
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _horner4(c0, c1, c2, c3, nc, u):  # type: ignore[no-untyped-def]
+    """``p(u)``, ``p'(u)`` for at most four coefficients (scalars: nothing to count)."""
+    if nc == 4:
+        return ((c3 * u + c2) * u + c1) * u + c0, (3.0 * c3 * u + 2.0 * c2) * u + c1
+    if nc == 3:
+        return (c2 * u + c1) * u + c0, 2.0 * c2 * u + c1
+    return c1 * u + c0, c1
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _sign4(c0, c1, c2, c3, nc, u, err):  # type: ignore[no-untyped-def]
+    """Certified sign of ``p(u)`` (0 when rounding could change it)."""
+    p, _ = _horner4(c0, c1, c2, c3, nc, u)
+    s, _ = _horner4(abs(c0), abs(c1), abs(c2), abs(c3), nc, u)
+    if abs(p) <= err * s:
+        return 0
+    return 1 if p > 0.0 else -1
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _certify4(c0, c1, c2, c3, nc, u, index, err):  # type: ignore[no-untyped-def]
+    """:func:`_certify` on scalar coefficients."""
+    if not (u > 0.0 and u < math.inf):
+        return u, False
+    for _ in range(4):
+        p, dp = _horner4(c0, c1, c2, c3, nc, u)
+        un = u - p / dp
+        if not (un > 0.0 and un < math.inf):
+            return u, False
+        done = abs(un - u) <= 4.0 * _EPS * u
+        u = un
+        if done:
+            break
+    below = _sign4(c0, c1, c2, c3, nc, u * (1.0 - ROOT_RADIUS), err)
+    above = _sign4(c0, c1, c2, c3, nc, u * (1.0 + ROOT_RADIUS), err)
+    want = 1 if index % 2 == 0 else -1
+    return u, below == want and above == -want
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _roots4(c0, c1, c2, c3, nc):  # type: ignore[no-untyped-def]
+    """:func:`_roots` on scalar coefficients: up to three roots, ascending."""
+    nan = math.nan
+    if nc == 2:
+        return -c0 / c1, nan, nan
+    if nc == 3:
+        disc = c1 * c1 - 4.0 * c0 * c2
+        if disc < 0.0:
+            return nan, nan, nan
+        q = -0.5 * (c1 + math.copysign(math.sqrt(disc), c1))
+        u1 = q / c2
+        u2 = c0 / q
+        return min(u1, u2), max(u1, u2), nan
+    b, cc, d = c2 / c3, c1 / c3, c0 / c3
+    shift = b / 3.0
+    p = cc - b * shift
+    q = (2.0 * shift * shift - cc) * shift + d
+    if not p < 0.0:
+        return nan, nan, nan
+    m = 2.0 * math.sqrt(-p / 3.0)
+    arg = min(max(3.0 * q / (p * m), -1.0), 1.0)
+    theta = math.acos(arg) / 3.0
+    r3 = m * math.cos(theta) - shift
+    r2 = m * math.cos(theta - 2.0 * math.pi / 3.0) - shift
+    r1 = m * math.cos(theta + 2.0 * math.pi / 3.0) - shift
+    lo = min(min(r1, r2), r3)
+    hi = max(max(r1, r2), r3)
+    mid = r1 + r2 + r3 - lo - hi
+    small = -d / (mid * hi)
+    if small > 0.0 and small < math.inf:
+        lo = small
+    return lo, mid, hi
+
+
+@njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
+def rational_fast_kernel(  # type: ignore[no-untyped-def]
+    nz, k0, a_quarters, odd0, odd1, odd2, n_levels, zeta, al, be, gmax, crit, todo
+):
+    """The polynomial route of :func:`rational_kernel` for degrees 1 to 3, scalars only.
+
+    ``odd0..odd2`` say which of the (at most three) levels are odd multiples of pi.
+    Where a root is not certified, ``todo[i]`` is set and :func:`rational_kernel`
+    must compute configuration ``i``. (Helpers take no arrays: numba counts
+    references to arrays passed to functions, which costs more than the arithmetic.)
+    """
+    n = zeta.shape[0]
+    na = al.shape[0]
+    nb = be.shape[0]
+    ne = 3 + na + nb
+    start = 0 if a_quarters % 2 == 1 else 1
+    nc = (ne - start + 1) // 2
+    err = 2.0 * (2 * nc + ne + 4) * _EPS
+    pair = n_levels == 3 and odd0 == 1
+    k2 = k0 * k0
+    for i in range(n):
+        z = zeta[i]
+        # the coefficients e_0..e_7 of E in registers: those above its degree stay 0,
+        # and the roots need no higher ones (nc <= 4)
+        e0, e1, e2, e3, e4, e5, e6, e7 = 1.0, 2.0 * z, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        for k in range(na):  # times (1 + a x)
+            a = al[k, i]
+            e7 += a * e6
+            e6 += a * e5
+            e5 += a * e4
+            e4 += a * e3
+            e3 += a * e2
+            e2 += a * e1
+            e1 += a * e0
+        for k in range(nb):  # times (b + x)
+            b = be[k, i]
+            e7 = b * e7 + e6
+            e6 = b * e6 + e5
+            e5 = b * e5 + e4
+            e4 = b * e4 + e3
+            e3 = b * e3 + e2
+            e2 = b * e2 + e1
+            e1 = b * e1 + e0
+            e0 = b * e0
+        if start == 0:
+            c0, c1, c2, c3 = e0, -e2, e4, -e6
+        else:
+            c0, c1, c2, c3 = e1, -e3, e5, -e7
+        if nc < 4:
+            c3 = 0.0
+        if nc < 3:
+            c2 = 0.0
+        r0, r1, r2 = _roots4(c0, c1, c2, c3, nc)
+        ok = True
+        best = -1.0
+        w_best = math.nan
+        u0 = math.nan
+        for lv in range(n_levels):
+            if lv == 0:
+                if odd0 == 0:
+                    continue
+                u, cert = _certify4(c0, c1, c2, c3, nc, r0, 0, err)
+                u0 = u
+            elif lv == 1:
+                if odd1 == 0:
+                    continue
+                u, cert = _certify4(c0, c1, c2, c3, nc, r1, 1, err)
+            else:
+                if odd2 == 0:
+                    continue
+                u, cert = _certify4(c0, c1, c2, c3, nc, r2, 2, err)
+                if pair and not u0 * (1.0 + ROOT_RADIUS) < u * (1.0 - ROOT_RADIUS):
+                    cert = False
+            if not cert:
+                ok = False
+                break
+            re = 1.0 - u
+            num = k2
+            den = re * re + 4.0 * z * z * u
+            for _ in range(nz):
+                num *= u
+            for k in range(na):
+                a2u = al[k, i] * al[k, i] * u
+                num *= a2u
+                den *= 1.0 + a2u
+            for k in range(nb):
+                b2 = be[k, i] * be[k, i]
+                num *= b2
+                den *= b2 + u
+            if not (1e-200 < num < 1e200 and 1e-200 < den < 1e200):
+                ok = False
+                break
+            sq = num / den
+            if sq > best:
+                best = sq
+                w_best = u
+        todo[i] = not ok
+        gmax[i] = 1.0 / math.sqrt(best)
+        crit[i] = math.sqrt(w_best)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _monotone_from(nz, lowpass, zeta, al, be, i):  # type: ignore[no-untyped-def]
+    """Scalar :func:`vibstab.maps._chain.monotone_from`: ``(w_mono, certified)``."""
+    c = 2.0 - 4.0 * zeta * zeta
+    if nz == 2 and lowpass == 0:
+        sigma = 0.0
+        for k in range(al.shape[0]):
+            sigma += 1.0 / (al[k, i] * al[k, i])
+        if c > sigma:
+            return math.sqrt(2.0 / (c - sigma) * (1.0 + 1e-12)), True
+        if c <= 0.0:
+            return 0.0, True
+        if not c < sigma:
+            return math.inf, False
+        u = max(2.0 * abs(c), 1.0)
+        for _ in range(200):
+            lhs = 0.0
+            for k in range(al.shape[0]):
+                ia = 1.0 / (al[k, i] * al[k, i])
+                lhs += ia / (1.0 + ia / u)
+            if lhs > c / (1.0 - c / u):
+                return math.sqrt(u), True
+            u = u * 2.0
+        return math.inf, False
+    u = 1.0
+    for _ in range(200):
+        q = u * u - c * u + 1.0
+        bound = (nz - 2.0) + max((2.0 - c * u) / q, 0.0)
+        for k in range(al.shape[0]):
+            bound += 1.0 / (1.0 + al[k, i] * al[k, i] * u)
+        for k in range(be.shape[0]):
+            bound -= u / (u + be[k, i] * be[k, i])
+        if bound < 0.0:
+            return math.sqrt(u), True
+        u = u * 2.0
+    return math.inf, False
+
+
+@njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
+def delay_kernel(  # type: ignore[no-untyped-def]
+    nz, k0, a_quarters, b_quarters, first_odd, m_inf, max_crossings,
+    zeta, al, be, tau, gmax, crit, bad,
+):
+    """Scalar ``engine._delay_chunk`` per configuration (in place)."""
+    n = zeta.shape[0]
+    nb = be.shape[0]
+    a_rad = a_quarters * _HALF_PI
+    b_rad = b_quarters * _HALF_PI
+    for i in range(n):
+        z = zeta[i]
+        t = tau[i]
+        best = math.log(m_inf) if m_inf > 0.0 else -math.inf
+        w_best = math.inf if m_inf > 0.0 else math.nan
+        w_mono, mono_ok = _monotone_from(nz, nb, z, al, be, i)
+        failed = not mono_ok
+        prev = 0.0
+        step = 0.0
+        q = first_odd
+        rate = _TWO_PI * t
+        k = 0
+        while not failed:
+            if k >= max_crossings:
+                failed = True
+                break
+            k += 1
+            level = q * _HALF_PI
+            lo = max(prev, (b_rad - level) / rate)
+            hi = max((a_rad - level) / rate, lo)
+            if step > 0.0:
+                guess = prev + step
+            elif lo > 0.0:
+                guess = lo
+            else:
+                guess = 0.5 * hi
+            w, g, d, ok = _bracketed_newton(a_rad, z, al, be, i, t, level, lo, hi, guess)
+            step = 2.0 * math.pi / abs(d)
+            if not ok:
+                failed = True
+                break
+            logm = _logmag_corrected(nz, k0, z, al, be, i, w, g, d)
+            if logm > best:
+                best = logm
+                w_best = w
+            prev = w
+            if not w < w_mono:
+                break
+            q -= 4
+        bad[i] = failed
+        gmax[i] = math.exp(-best)
+        crit[i] = w_best
+
+
+def as_rows(arrays: tuple[FloatArray, ...], n: int) -> FloatArray:
+    """Stack per-filter arrays into a C-ordered ``(k, n)`` array (``(0, n)`` if none)."""
+    if not arrays:
+        return np.empty((0, n))
+    return np.ascontiguousarray(np.stack(arrays))
