@@ -24,6 +24,7 @@ from scipy.optimize import brentq
 
 from . import _tolerances as tol
 from ._factors import Factors
+from ._roots import add_unique, bracket_near, real_positive_roots
 from ._types import FloatArray
 from .errors import CannotAssessError
 
@@ -302,37 +303,20 @@ def _imag_polynomial(f: Factors) -> np.ndarray:
 
 def polynomial_crossings(f: Factors) -> list[float]:
     """Every crossing of a rational loop, from the roots of the imaginary-part polynomial."""
-    coeffs = _imag_polynomial(f)
-    if coeffs.size < 2:
-        return []
-    roots = np.roots(coeffs)
-    cand = sorted(float(r.real) for r in roots
-                  if r.real > 0.0 and abs(r.imag) <= tol.REAL_ROOT_RTOL * abs(r))
     out: list[float] = []
-    for w in cand:
-        ph = _phase1(f, w)
-        m = round((ph / _PI - 1.0) / 2.0)
-        level = (2 * m + 1) * _PI
-        if abs(ph - level) > 0.5 * _PI:
+    for w in real_positive_roots(_imag_polynomial(f)[::-1], "crossing polynomial"):
+        level = nearest_level(f.phase1(w))
+        if abs(f.phase1(w) - level) > 0.5 * _PI:
             continue  # a crossing of the positive real axis
         root = _polish(f, w, level)
-        if root is not None and not any(abs(root - r) <= tol.SAME_ROOT_RTOL * r for r in out):
-            out.append(root)
+        if root is not None:
+            add_unique(out, root)
     return sorted(out)
 
 
 def _polish(f: Factors, w: float, level: float) -> float | None:
     """Bracket the root near ``w`` and refine it; None if there is no sign change."""
-    g0 = offset(f, w, level)
-    if g0 == 0.0:
-        return w
-    delta = tol.POLISH_START
-    while delta < tol.POLISH_STOP:
-        a, b = w / (1.0 + delta), w * (1.0 + delta)
-        ga, gb = offset(f, a, level), offset(f, b, level)
-        if ga * g0 <= 0.0:
-            return bracketed_root(f, a, w, level)
-        if gb * g0 <= 0.0:
-            return bracketed_root(f, w, b, level)
-        delta *= 10.0
-    return None
+    br = bracket_near(lambda x: offset(f, x, level), w)
+    if br is None:
+        return None
+    return br[0] if br[0] == br[1] else bracketed_root(f, br[0], br[1], level)

@@ -18,6 +18,7 @@ from functools import cached_property
 import numpy as np
 
 from . import _tolerances as tol
+from ._roots import add_unique, bracket_near, brent, real_positive_roots
 from ._types import ComplexArray, FloatArray
 
 _HALF_PI = 0.5 * math.pi
@@ -380,34 +381,25 @@ class Factors:
         return num, den
 
     def magnitude_crossings(self, magnitude: float) -> list[float]:
-        """Every ``w > 0`` with ``|L0(j w)| = magnitude``: polynomial roots, then polished."""
-        from scipy.optimize import brentq
+        """Every ``w > 0`` with ``|L0(j w)| = magnitude``: polynomial roots, then polished.
 
+        The polynomial is ``N - D m^2`` for ``m <= 1`` and ``N / m^2 - D`` above, so that
+        neither side overflows for any representable ``m``.
+        """
         num, den = self._squared_magnitude()
-        poly = (num - den * magnitude**2).trim()
-        if poly.degree() < 1:
+        if not (magnitude > 0.0 and math.isfinite(magnitude)):
             return []
+        poly = num - den * magnitude**2 if magnitude <= 1.0 else num * magnitude**-2 - den
         target = math.log(magnitude)
         out: list[float] = []
 
         def g(w: float) -> float:
             return float(self.logmag(np.array([w]))[0]) - target
 
-        roots = np.asarray(poly.roots(), dtype=complex)
-        keep = (roots.real > 0.0) & (np.abs(roots.imag) <= 1e-6 * np.abs(roots))
-        for r in sorted(float(x) for x in roots.real[keep]):
-            g0 = g(r)
-            root: float | None = r if g0 == 0.0 else None
-            delta = 1e-10
-            while root is None and delta < 0.5:
-                lo, hi = r / (1.0 + delta), r * (1.0 + delta)
-                if g(lo) * g0 <= 0.0:
-                    root = float(brentq(g, lo, r, xtol=1e-300, rtol=8.9e-16))
-                elif g(hi) * g0 <= 0.0:
-                    root = float(brentq(g, r, hi, xtol=1e-300, rtol=8.9e-16))
-                delta *= 10.0
-            if root is not None and not any(abs(root - x) <= 1e-12 * x for x in out):
-                out.append(root)
+        for r in real_positive_roots(poly.coef, "magnitude polynomial"):
+            br = bracket_near(g, r)
+            if br is not None:
+                add_unique(out, br[0] if br[0] == br[1] else brent(g, *br))
         return sorted(out)
 
     def last_magnitude_turn(self) -> float:
@@ -417,12 +409,9 @@ class Factors:
         real root of the numerator of its derivative it is monotone.
         """
         num, den = self._squared_magnitude()
-        crit = (num.deriv() * den - num * den.deriv()).trim()
-        if crit.degree() < 1:
-            return 0.0
-        roots = np.asarray(crit.roots(), dtype=complex)
-        keep = (roots.real > 0.0) & (np.abs(roots.imag) <= 1e-6 * np.abs(roots))
-        return float(np.max(roots.real[keep])) if np.any(keep) else 0.0
+        crit = num.deriv() * den - num * den.deriv()
+        roots = real_positive_roots(crit.coef, "magnitude derivative")
+        return roots[-1] if roots else 0.0
 
     def rate_negative_from(self, w0: float) -> float:
         """A frequency ``>= w0`` beyond which the phase rate is provably negative.
