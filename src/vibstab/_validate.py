@@ -14,9 +14,10 @@ The evidence (``docs/notes/issue-10.md`` has the script and its output): at
 double precision resolves, so the pole oracle can no longer confirm the limit, while
 ``1e-7`` to ``1e6`` agree; at ``alpha`` or ``beta`` of 1e-10 or 1e12 the oracle
 disagrees with the limit just inside its edge, while 1e-8 (alpha), 1e-6 (beta) to 1e10
-agree everywhere; up to 30 identical filters agree; delays of ``tau = 1e-9`` to ``100``
-give limits in under 2 s for ideal instruments, while ``tau = 1e3`` takes 6 s or more
-(the number of crossings below the tail bound grows like ``tau`` times the bandwidth);
+agree everywhere; up to 30 identical filters, and chains of 60 blocks, agree; delays
+of ``tau = 1e-9`` to ``100`` give limits in under 2 s for ideal instruments, while
+``tau = 1e3`` takes 6 s or more (the number of crossings below the tail bound grows
+like ``tau`` times the bandwidth);
 the search's own work bound, not the domain, decides how long a delayed loop may take.
 
 Examples
@@ -96,7 +97,7 @@ DOMAINS: dict[str, Domain] = {
     "gain": Domain(1e-15, 1e15, meaning="normalised gain (g/m, g/c_crit, g/k) for margins"),
     "filter_count": Domain(0, 20, integer=True,
                            meaning="identical filters of one kind (make_loop, --highpass)"),
-    "chain_length": Domain(0, 40, integer=True, meaning="blocks in a chain"),
+    "chain_length": Domain(0, 60, integer=True, meaning="blocks in the chain of a Loop"),
     "mass_kg": Domain(1e-9, 1e9, unit="kg", meaning="mass"),
     "stiffness_n_per_m": Domain(1e-6, 1e12, unit="N/m", meaning="stiffness"),
     "damping_ns_per_m": Domain(1e-9, 1e9, unit="N s/m", meaning="viscous damping"),
@@ -109,9 +110,9 @@ DOMAINS: dict[str, Domain] = {
     "gain_margin_db": Domain(0.0, 200.0, unit="dB", meaning="required gain margin"),
     "frequency_hz": Domain(1e-9, 1e12, unit="Hz", meaning="a band edge or measured frequency"),
     "magnitude_db": Domain(-300.0, 300.0, unit="dB",
-                           meaning="a measured magnitude (CSV); |real + j imag| likewise "
-                                   "in [1e-15, 1e15]"),
-    "magnitude": Domain(1e-15, 1e15, meaning="a measured or bounding magnitude"),
+                           meaning="a measured magnitude (CSV column magnitude_db)"),
+    "magnitude": Domain(1e-15, 1e15, meaning="abs(real + j imag) of a measured response, "
+                                             "or a bound on a measured block's magnitude"),
 }
 """The accepted range of each parameter (see the module docstring for the evidence)."""
 

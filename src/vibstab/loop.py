@@ -61,6 +61,7 @@ class Loop:
         if not isinstance(self.plant, Plant):
             raise ParameterError("plant", self.plant, "a vibstab.Plant")
         chain = tuple(self.chain)
+        v.count_in_domain("chain_length", len(chain), "len(chain)")
         for i, b in enumerate(chain):
             if not isinstance(b, Block):
                 raise ParameterError(f"chain[{i}]", b, "a vibstab Block")
