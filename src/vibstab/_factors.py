@@ -402,15 +402,22 @@ class Factors:
                 add_unique(out, br[0] if br[0] == br[1] else brent(g, *br))
         return sorted(out)
 
-    def last_magnitude_turn(self) -> float:
-        """Largest ``w > 0`` where ``|L0(j w)|`` has a stationary point (0 if none).
+    def magnitude_turns(self) -> list[float]:
+        """Every ``w > 0`` where ``|L0(j w)|`` is stationary, sorted.
 
-        ``|L0(j w)|^2`` is a ratio of even polynomials in ``w``; beyond the largest
-        real root of the numerator of its derivative it is monotone.
+        ``|L0(j w)|^2 = N(w)/D(w)`` is a ratio of polynomials; its stationary points are
+        the real positive roots of ``N' D - N D'``.
         """
         num, den = self._squared_magnitude()
         crit = num.deriv() * den - num * den.deriv()
-        roots = real_positive_roots(crit.coef, "magnitude derivative")
+        return real_positive_roots(crit.coef, "magnitude derivative")
+
+    def last_magnitude_turn(self) -> float:
+        """Largest ``w > 0`` where ``|L0(j w)|`` has a stationary point (0 if none).
+
+        Beyond it ``|L0|`` is monotone (see :meth:`magnitude_turns`).
+        """
+        roots = self.magnitude_turns()
         return roots[-1] if roots else 0.0
 
     def rate_negative_from(self, w0: float) -> float:
