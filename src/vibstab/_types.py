@@ -27,6 +27,14 @@ GAIN_UNITS: dict[Quantity, str] = {
 }
 """The normalised gain of each feedback quantity, as in the paper's tables."""
 
+BASE_ZEROS: dict[Quantity, int] = {"acceleration": 2, "velocity": 1, "displacement": 0}
+"""Zeros at ``p = 0`` of ``L0`` from the fed-back quantity itself (Eqs. 4a-4c): ``p^2``,
+``p`` or none, before any block of the chain."""
+
+BASE_GAIN: dict[Quantity, float] = {"acceleration": 1.0, "velocity": 2.0, "displacement": 1.0}
+"""Constant factor of ``L0`` from the fed-back quantity (the 2 of ``2 j Omega / D`` with
+velocity feedback, the gain being normalised by ``c_crit = 2 sqrt(k m)``)."""
+
 SI_UNITS: dict[Quantity, str] = {
     "acceleration": "kg",
     "velocity": "N s/m",
@@ -35,6 +43,8 @@ SI_UNITS: dict[Quantity, str] = {
 """The SI unit of the physical feedback gain of each quantity."""
 
 __all__ = [
+    "BASE_GAIN",
+    "BASE_ZEROS",
     "GAIN_UNITS",
     "QUANTITIES",
     "SI_UNITS",
