@@ -191,6 +191,19 @@ def test_margins_plot_points():
     np.testing.assert_allclose(pm.get_xydata(), [[point.real, point.imag]], atol=1e-9)
 
 
+def test_mean_square_to_dict():
+    from vibstab.response import h2_mean_square, mean_square
+
+    loop = vs.make_loop("velocity", 0.05)
+    d = h2_mean_square(loop, 0.5).to_dict()
+    assert d["band"] == [0.0, None] and d["method"] == "lyapunov"
+    # white noise on an ideal velocity loop: 1/(1 + g/c), g/c = (g/c_crit)/zeta
+    assert d["ratio"] == pytest.approx(1.0 / (1.0 + 0.5 / 0.05), rel=1e-10)
+    q = mean_square(loop, 0.5).to_dict()
+    assert list(q)[:4] == ["gain", "gain_unit", "band", "weighting"]
+    json.dumps(q, allow_nan=False)
+
+
 def test_bode_of_response():
     loop = vs.make_loop("displacement", 0.05, highpass=3, alpha=10.0)
     W = np.geomspace(0.01, 10, 40)
@@ -199,30 +212,32 @@ def test_bode_of_response():
                                20 * np.log10(np.abs(2.0 * loop.l0(W))))
 
 
-PRESENTATION = {"vibstab.plot", "vibstab.rig.plots", "vibstab.maps.plot", "vibstab.paper.draw"}
-"""Modules that draw (matplotlib imported inside their functions)."""
+PRESENTATION_NAMES = {"plot", "plots", "_plots", "draw"}
+"""Modules that draw, by name (matplotlib imported inside their functions)."""
+FRONT_ENDS = ("vibstab.app", "vibstab.cli")
+"""Packages above the library (the web app, the command line)."""
 
 
-def _compute_modules():
-    out = []
-    for m in pkgutil.walk_packages(vs.__path__, "vibstab."):
-        if m.name in PRESENTATION or m.name.startswith(("vibstab.app", "vibstab.cli")):
-            continue
-        out.append(m.name)
-    return out
+def _modules():
+    return [m.name for m in pkgutil.walk_packages(vs.__path__, "vibstab.")]
+
+
+def _is_presentation(name):
+    front = any(name == p or name.startswith(p + ".") for p in FRONT_ENDS)
+    return front or name.rsplit(".", 1)[-1] in PRESENTATION_NAMES
 
 
 def test_compute_modules_never_import_plotting():
+    mods = [m for m in _modules() if not _is_presentation(m)]
+    bad = sorted(m for m in _modules() if _is_presentation(m))
+    assert "vibstab.nyquist" in mods and "vibstab.grids" in mods and "vibstab.plot" in bad
     code = (
         "import importlib, sys\n"
-        "names = sys.argv[1:]\n"
-        f"bad = {sorted(PRESENTATION)!r}\n"
-        "for n in names: importlib.import_module(n)\n"
+        f"bad = set({bad!r})\n"
+        "for n in sys.argv[1:]: importlib.import_module(n)\n"
         "hit = sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib' or m in bad)\n"
         "print(hit)\n"
     )
-    mods = _compute_modules()
-    assert "vibstab.nyquist" in mods and "vibstab.grids" in mods
     r = subprocess.run([sys.executable, "-c", code, *mods], capture_output=True, text=True,
                        check=True)
     assert r.stdout.strip() == "[]"

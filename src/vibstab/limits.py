@@ -23,7 +23,7 @@ from . import _crossings as cx
 from . import _tolerances as tol
 from ._factors import Factors
 from ._results import REAL, SKIP, DictResult
-from ._types import FloatArray, Method
+from ._types import FloatArray, Method, Quantity
 from .errors import CannotAssessError, ModelError, ParameterError
 from .loop import Loop
 
@@ -91,36 +91,48 @@ class StabilityLimits(SIResult, DictResult):
 
     Attributes
     ----------
-    feedback, gain_unit : str
-        The fed-back quantity and the unit of all gains here.
-    crossings : tuple of Crossing
-        Crossings of the negative real axis at ``0 < Omega < inf``, by frequency.
-    stable_gain_intervals : tuple of (float, float or None)
-        Open intervals of normalised gain with a stable closed loop; ``None`` as the
-        upper end means unbounded.
+    feedback : {"acceleration", "velocity", "displacement"}
+        The fed-back quantity.
+    gain_unit : str
+        The unit of all gains here (``"g/m"``, ``"g/c_crit"`` or ``"g/k"``).
+    stable_for_all_gains : bool
+        Whether every gain > 0 gives a stable closed loop.
     max_gain : float or None
         Upper end of the stable interval that starts at 0 (None if unbounded).
     critical_frequency : float or None
         ``Omega`` at which the loop goes unstable at ``max_gain``.
-    stable_for_all_gains : bool
-        Whether every gain > 0 gives a stable closed loop.
-    method : str
-        ``"polynomial-roots"`` or ``"bracketing"``.
+    stable_gain_intervals : tuple of (float, float or None)
+        Open intervals of normalised gain with a stable closed loop; ``None`` as the
+        upper end means unbounded.
+    crossings : tuple of Crossing
+        Crossings of the negative real axis at ``0 < Omega < inf``, by frequency.
+    method : {"polynomial-roots", "bracketing"}
+        How the crossings were found.
     accuracy : float
         Estimated relative error of ``max_gain`` and ``critical_frequency``.
     gain_checked_up_to : float or None
         For loops with a delay: intervals are exact for gains below this value and
         the tail of the locus above it was not enumerated. None when complete.
     low_frequency_limit : complex
-        ``L0(j0)``.
+        ``L0(j0)`` (its real part in :meth:`to_dict`).
     high_frequency_magnitude : float
         ``lim |L0(j Omega)|`` as ``Omega -> inf``.
     approximation : Approximation or None
         The paper's closed form for this set-up, if the loop matches one.
+    loop : Loop or None
+        The loop (not compared, not in :meth:`to_dict`).
+
+    Notes
+    -----
+    :meth:`to_dict` is the JSON of ``vibstab limit --json``: the fields in this
+    order (non-finite numbers as null), with ``zeta`` and ``chain`` after
+    ``gain_unit``, ``max_gain_g_per_c`` for velocity feedback and the SI views
+    (``si_unit``, ``natural_frequency_hz``, ``max_gain_si``,
+    ``critical_frequency_hz``) for a physical plant at the end.
     """
 
     # the order of the fields is the order of the keys of ``to_dict()`` (the CLI's JSON)
-    feedback: str
+    feedback: Quantity
     gain_unit: str
     stable_for_all_gains: bool
     max_gain: float | None

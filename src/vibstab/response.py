@@ -25,6 +25,7 @@ import numpy as np
 from scipy import linalg, signal
 
 from . import _validate as v
+from ._results import DictResult
 from ._types import FloatArray
 from .errors import ModelError, ParameterError
 from .grids import resonances
@@ -32,10 +33,12 @@ from .loop import Loop
 
 Weighting: TypeAlias = Literal["uniform", "log"]
 WEIGHTINGS: tuple[Weighting, ...] = ("uniform", "log")
+MeanSquareMethod: TypeAlias = Literal["quadrature", "lyapunov"]
 
 __all__ = [
     "WEIGHTINGS",
     "MeanSquare",
+    "MeanSquareMethod",
     "Weighting",
     "closed_loop_tf",
     "h2_mean_square",
@@ -45,7 +48,7 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class MeanSquare:
+class MeanSquare(DictResult):
     """Mean-square closed-loop mobility over a band, relative to the uncontrolled plant.
 
     Attributes
@@ -67,8 +70,9 @@ class MeanSquare:
     closed_loop_stable : bool or None
         Whether the closed loop is stable at ``gain`` (the integral of an unstable loop's
         frequency response exists but is no stationary response); None if unknown.
-    method : str
-        ``"quadrature"`` or ``"lyapunov"``.
+    method : {"quadrature", "lyapunov"}
+        Adaptive quadrature or the exact H2 norm (:meth:`to_dict`: every field, an
+        infinite band end as null).
     accuracy : float
         Estimated relative error of ``ratio``.
     """
@@ -82,7 +86,7 @@ class MeanSquare:
     ratio: float
     ratio_db: float
     closed_loop_stable: bool | None
-    method: str
+    method: MeanSquareMethod
     accuracy: float
 
 

@@ -13,13 +13,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal, TypeAlias
 
 import numpy as np
 from scipy.integrate import trapezoid
 
 from .._results import SKIP, DictResult
-from .._types import QUANTITIES, SI_UNITS, FloatArray
+from .._types import QUANTITIES, SI_UNITS, FloatArray, Quantity
 from ..errors import ModelError, ParameterError
 from ..limits import StabilityLimits
 from ..loop import Loop
@@ -32,6 +32,8 @@ if TYPE_CHECKING:
 
     from .compare import OpenLoopComparison
 
+AttenuationMethod: TypeAlias = Literal[
+    "vibstab.response.mean_square", "trapezoid on the measured range"]
 DEFAULT_GAIN_MARGIN_DB = 6.0
 DEFAULT_INTEGRATOR_HZ = 0.1
 """Corner of an integrator added by a strategy when the rig has none to copy."""
@@ -64,7 +66,7 @@ class Attenuation(DictResult):
     resonance_peak_db: float = field(metadata={"json_name": "resonance_peak"})
     mean_square_db: float = field(metadata={"json_name": "mean_square"})
     band_hz: tuple[float, float]
-    method: str
+    method: AttenuationMethod
 
 
 @dataclass(frozen=True)
@@ -72,7 +74,7 @@ class Strategy(DictResult):
     """One feedback strategy: the rig's instruments with ``integrators`` integrators."""
 
     integrators: int
-    feedback: str
+    feedback: Quantity
     si_unit: str
     max_gain_si: float | None
     critical_frequency_hz: float | None
@@ -223,6 +225,7 @@ def attenuation(loop: Loop, gain: float, band_hz: tuple[float, float]) -> Attenu
     W = _grid(loop, band)
     peak_g = float(np.max(np.abs(loop.plant.mobility(W))))
     peak_t = float(np.max(np.abs(loop.closed_loop_mobility(W, gain))))
+    method: AttenuationMethod
     if loop.is_analytic:
         from ..response import mean_square
 
