@@ -31,6 +31,7 @@ from .. import _crossings as cx
 from .. import _tolerances as tol
 from .._factors import Factors, SampledTerm, Terms
 from .._results import SKIP, DictResult
+from .._types import Quantity
 from ..blocks import Block
 from ..errors import CannotAssessError, ModelError
 from ..limits import Crossing, Event, SIResult, StabilityLimits, stability_limits, sweep_winding
@@ -50,8 +51,10 @@ class MeasuredLimits(SIResult, DictResult):
 
     Attributes
     ----------
-    feedback, gain_unit : str
-        The fed-back quantity and the normalised gain unit.
+    feedback : {"acceleration", "velocity", "displacement"}
+        The fed-back quantity.
+    gain_unit : str
+        The normalised gain unit.
     assessable : bool
         Whether the data decide the max gain. If False, ``max_gain`` is None and
         the closed loop is only known to be stable below ``gain_checked_up_to``.
@@ -79,7 +82,7 @@ class MeasuredLimits(SIResult, DictResult):
         for a physical plant, the SI views).
     """
 
-    feedback: str
+    feedback: Quantity
     gain_unit: str
     assessable: bool
     max_gain: float | None
