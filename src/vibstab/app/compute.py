@@ -1,0 +1,265 @@
+"""What the page shows, computed by the library, in a worker process with a deadline.
+
+:func:`analyse` gathers, for one loop at one gain, the exact limits
+(:func:`vibstab.stability_limits`), the margins (:func:`vibstab.margins`), the
+Nyquist response (:func:`vibstab.nyquist_response`) and the closed-loop mobility
+(:meth:`vibstab.Loop.closed_loop_mobility`) on the library's frequency grid
+(:func:`vibstab.grids.frequency_grid`). Nothing is computed here that the library
+does not compute.
+
+:class:`Worker` runs it in a separate process and kills that process when the deadline
+passes (the page then says "cannot assess in time"), so a slow computation never
+holds up the server. This module imports neither Dash nor Plotly.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import multiprocessing as mp
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from .._types import ComplexArray, FloatArray
+from ..grids import frequency_grid
+from ..limits import StabilityLimits, stability_limits
+from ..loop import Loop
+from ..margins import Margins, margins
+from ..nyquist import NyquistResponse, nyquist_response
+from .state import GainKind
+
+DEFAULT_TIMEOUT_S = 10.0
+"""Default time bound of one computation, in seconds."""
+STARTUP_TIMEOUT_S = 60.0
+"""How long the worker process may take to start (import the library)."""
+GRID_POINTS = 500
+"""Base points of the frequency grids (the library adds clusters at resonances)."""
+
+
+class CannotAssessInTime(RuntimeError):
+    """The computation did not finish before its deadline."""
+
+
+class ComputationError(RuntimeError):
+    """The library refused the loop or failed; the message says why."""
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Everything the page shows for one loop at one gain.
+
+    Attributes
+    ----------
+    loop : Loop
+        The loop.
+    limits : StabilityLimits
+        Its exact limits.
+    gain : float
+        The normalised gain shown.
+    reference_gain : float
+        The gain that ``gain_fraction = 1`` means: the exact max gain, or 1 when the
+        loop is stable for all gains.
+    margins : Margins
+        Margins at ``gain``.
+    nyquist : NyquistResponse
+        The locus of ``L0`` and the encirclements of ``-1/g``.
+    mobility : numpy.ndarray
+        The closed-loop mobility at ``gain`` (Eq. 1) at ``nyquist.frequencies``.
+    plant_mobility : numpy.ndarray
+        The uncontrolled plant's mobility (Eq. 2) at the same frequencies.
+    seconds : float
+        Time the computation took in the worker.
+    """
+
+    loop: Loop
+    limits: StabilityLimits
+    gain: float
+    reference_gain: float
+    margins: Margins
+    nyquist: NyquistResponse
+    mobility: ComplexArray
+    plant_mobility: ComplexArray
+    seconds: float
+
+    @property
+    def gain_fraction(self) -> float:
+        """``gain / reference_gain``."""
+        return self.gain / self.reference_gain
+
+    @property
+    def frequency(self) -> FloatArray:
+        """Normalised frequencies ``Omega`` of the curves."""
+        return self.nyquist.frequencies
+
+
+@functools.lru_cache(maxsize=64)
+def _limits(loop: Loop) -> StabilityLimits:
+    return stability_limits(loop)
+
+
+def reference_gain(limits: StabilityLimits) -> float:
+    """The gain of ``gain_fraction = 1``: the exact max gain, or 1 if there is none."""
+    g = limits.max_gain
+    return g if g is not None and math.isfinite(g) and g > 0.0 else 1.0
+
+
+def analyse(loop: Loop, gain_kind: GainKind, gain_value: float) -> Analysis:
+    """Compute what the page shows for ``loop`` at the gain the user set.
+
+    Parameters
+    ----------
+    loop : Loop
+        The loop.
+    gain_kind : {"gain_fraction", "gain", "gain_si"}
+        How ``gain_value`` sets the gain: a fraction of the exact max gain (of 1 when
+        the loop is stable for all gains), a normalised gain, or a gain in SI units.
+    gain_value : float
+        The value, > 0.
+
+    Examples
+    --------
+    >>> from vibstab import make_loop
+    >>> a = analyse(make_loop("velocity", 0.05, highpass=2, alpha=10.0), "gain_fraction", 0.5)
+    >>> round(a.gain / a.limits.max_gain, 12), a.margins.stable, a.nyquist.encirclements
+    (0.5, True, 0)
+    """
+    t0 = time.perf_counter()
+    lim = _limits(loop)
+    ref = reference_gain(lim)
+    if gain_kind == "gain_fraction":
+        gain = gain_value * ref
+    elif gain_kind == "gain_si":
+        gain = loop.gain_from_si(gain_value)
+    else:
+        gain = gain_value
+    W = frequency_grid(loop, (gain,), n=GRID_POINTS, limits=lim)
+    return Analysis(
+        loop=loop,
+        limits=lim,
+        gain=gain,
+        reference_gain=ref,
+        margins=margins(loop, gain, lim),
+        nyquist=nyquist_response(loop, gain, W, limits=lim),
+        mobility=loop.closed_loop_mobility(W, gain),
+        plant_mobility=loop.plant.mobility(W),
+        seconds=time.perf_counter() - t0,
+    )
+
+
+def _serve(conn: Any) -> None:  # pragma: no cover - runs in the worker process
+    """The worker's loop: run each (function, arguments) received, send back the result."""
+    conn.send(("ready", None))  # the library is imported: this module needs it
+    while True:
+        try:
+            fn, args = conn.recv()
+        except (EOFError, OSError):
+            return
+        try:
+            out: tuple[str, Any] = ("ok", fn(*args))
+        except Exception as exc:  # every failure goes back as a message
+            out = ("error", f"{exc}")
+        try:
+            conn.send(out)
+        except (EOFError, OSError):
+            return
+
+
+class Worker:
+    """A worker process that runs one computation at a time, each with a deadline.
+
+    Parameters
+    ----------
+    timeout_s : float
+        Seconds a computation may take (waiting for another one included); past it
+        the worker process is killed, :class:`CannotAssessInTime` is raised and the
+        next call starts a fresh process (its start-up, about a second, is not
+        counted).
+
+    Examples
+    --------
+    >>> w = Worker(timeout_s=0.5)
+    >>> w.run(time.sleep, 10)
+    Traceback (most recent call last):
+    ...
+    vibstab.app.compute.CannotAssessInTime: cannot assess in time (0.5 s)
+    >>> w.run(sum, [1, 2, 3])
+    6
+    >>> w.close()
+    """
+
+    def __init__(self, timeout_s: float = DEFAULT_TIMEOUT_S) -> None:
+        if not (math.isfinite(timeout_s) and timeout_s > 0.0):
+            raise ValueError(f"timeout_s must be a finite number > 0 (got {timeout_s!r})")
+        self.timeout_s = timeout_s
+        self._ctx = mp.get_context("spawn")
+        self._lock = threading.Lock()
+        self._proc: Any = None
+        self._conn: Any = None
+
+    def start(self) -> None:
+        """Start the worker process now (otherwise the first call does)."""
+        with self._lock:
+            self._ensure()
+
+    def _ensure(self) -> None:
+        if self._proc is not None and self._proc.is_alive():
+            return
+        parent, child = self._ctx.Pipe()
+        proc = self._ctx.Process(target=_serve, args=(child,), daemon=True,
+                                 name="vibstab-app-worker")
+        proc.start()
+        child.close()
+        self._proc, self._conn = proc, parent
+        if not parent.poll(STARTUP_TIMEOUT_S) or parent.recv()[0] != "ready":
+            self._kill()
+            raise ComputationError("the worker process did not start")
+
+    def _kill(self) -> None:
+        if self._proc is not None:
+            self._proc.kill()
+            self._proc.join(5.0)
+        if self._conn is not None:
+            self._conn.close()
+        self._proc = self._conn = None
+
+    def run(self, fn: Callable[..., Any], *args: Any) -> Any:
+        """Run ``fn(*args)`` in the worker; its result, or an exception.
+
+        Raises
+        ------
+        CannotAssessInTime
+            The deadline passed.
+        ComputationError
+            ``fn`` raised; the message is its message.
+        """
+        deadline = time.monotonic() + self.timeout_s
+        if not self._lock.acquire(timeout=self.timeout_s):
+            raise CannotAssessInTime(f"cannot assess in time ({self.timeout_s:g} s): busy")
+        try:
+            self._ensure()
+            deadline = max(deadline, time.monotonic() + 0.5 * self.timeout_s)
+            self._conn.send((fn, args))
+            if not self._conn.poll(max(0.0, deadline - time.monotonic())):
+                self._kill()
+                raise CannotAssessInTime(f"cannot assess in time ({self.timeout_s:g} s)")
+            status, value = self._conn.recv()
+        except (EOFError, OSError, BrokenPipeError) as exc:
+            self._kill()
+            raise ComputationError(f"the worker process stopped ({exc})") from None
+        finally:
+            self._lock.release()
+        if status == "error":
+            raise ComputationError(value)
+        return value
+
+    def close(self) -> None:
+        """Stop the worker process."""
+        with self._lock:
+            self._kill()
+
+
+__all__ = ["DEFAULT_TIMEOUT_S", "Analysis", "CannotAssessInTime", "ComputationError", "Worker",
+           "analyse", "reference_gain"]

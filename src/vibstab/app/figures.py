@@ -1,0 +1,146 @@
+"""Plotly figures of the page, built from an :class:`~vibstab.app.compute.Analysis`.
+
+Each builder only draws the library's arrays: the Nyquist locus of ``L0`` with the
+point ``-1/g`` and the engine's crossings of the negative real axis (a full view and
+a zoom near ``-1/g``), and the closed-loop mobility against the uncontrolled plant.
+
+The figures are plain Plotly JSON (dicts), their arrays as base64 typed arrays of
+float32 (Plotly.js reads them directly): a slider move then sends about a fifth of
+the bytes of decimal lists, and no time goes into validating ``go.Figure`` objects.
+Float32 keeps 7 significant digits, more than a plot resolves; the numbers shown as
+text come from the library's float64 results.
+"""
+
+from __future__ import annotations
+
+import base64
+from typing import Any
+
+import numpy as np
+
+from .._types import ArrayLike
+from .compute import Analysis
+
+Figure = dict[str, Any]
+_BLUE, _RED, _GREEN, _GREY = "#1f77b4", "#d62728", "#2ca02c", "#7f7f7f"
+_LAYOUT: dict[str, Any] = {
+    "template": {"layout": {"plot_bgcolor": "white", "paper_bgcolor": "white",
+                            "font": {"family": "system-ui, sans-serif", "size": 12}}},
+    "margin": {"l": 60, "r": 20, "t": 40, "b": 50},
+    "height": 380,
+    "legend": {"orientation": "h", "y": -0.22},
+    "hovermode": "closest",
+}
+_AXIS: dict[str, Any] = {"gridcolor": "#e5e5e5", "zerolinecolor": "#999", "linecolor": "#999",
+                         "showline": True, "mirror": True}
+
+
+def typed(x: ArrayLike) -> dict[str, str]:
+    """An array as a Plotly.js typed array (float32, base64); non-finite values are NaN."""
+    a = np.asarray(x, dtype=float)
+    a = np.where(np.isfinite(a), a, np.nan).astype("<f4")
+    return {"dtype": "f4", "bdata": base64.b64encode(a.tobytes()).decode("ascii")}
+
+
+def config(name: str) -> dict[str, Any]:
+    """The ``dcc.Graph`` config: the modebar's camera button saves a PNG named ``name``."""
+    return {"displaylogo": False,
+            "toImageButtonOptions": {"format": "png", "filename": name, "scale": 2}}
+
+
+def _line(x: ArrayLike, y: ArrayLike, name: str, **kw: Any) -> dict[str, Any]:
+    return {"type": "scatter", "mode": "lines", "x": typed(x), "y": typed(y), "name": name,
+            **kw}
+
+
+def nyquist_figure(a: Analysis) -> Figure:
+    """The locus of ``L0(j Omega)``, ``-1/g`` and the crossings; right: zoom near ``-1/g``.
+
+    The closed loop is stable iff the locus does not encircle ``-1/g`` (it has ``N``
+    unstable poles, ``N`` the clockwise encirclements).
+    """
+    r = a.nyquist
+    W, L, point = r.frequencies, r.response, r.critical_point
+    hover = "Omega = %{customdata:.6g}<br>Re %{x:.6g}<br>Im %{y:.6g}<extra></extra>"
+    data: list[dict[str, Any]] = []
+    for axes, show in ((("x", "y"), True), (("x2", "y2"), False)):
+        ax = {"xaxis": axes[0], "yaxis": axes[1], "showlegend": show}
+        data.append(_line(L.real, L.imag, "L0(j Omega), Omega > 0", customdata=typed(W),
+                          hovertemplate=hover, line={"color": _BLUE}, legendgroup="p", **ax))
+        data.append(_line(L.real, -L.imag, "Omega < 0", hoverinfo="skip", legendgroup="n",
+                          line={"color": _BLUE, "dash": "dot", "width": 1}, **ax))
+        if r.crossings:
+            data.append({
+                "type": "scatter", "mode": "markers", "name": "crossings (exact)",
+                "x": [c.real for c in r.crossings], "y": [0.0] * len(r.crossings),
+                "customdata": [c.frequency for c in r.crossings], "legendgroup": "c",
+                "marker": {"color": _GREEN, "size": 7},
+                "hovertemplate": "crossing at Omega = %{customdata:.8g}<br>"
+                                 "Re L0 = %{x:.8g}<extra></extra>", **ax})
+        data.append({"type": "scatter", "mode": "markers", "name": f"-1/g = {point:.6g}",
+                     "x": [point], "y": [0.0], "legendgroup": "g",
+                     "marker": {"color": _RED, "size": 11, "symbol": "x"},
+                     "hovertemplate": "-1/g = %{x:.8g}<extra></extra>", **ax})
+    # the zoom shows -1/g and the nearest crossing (their distance is the gain margin's)
+    near = [abs(c.real - point) for c in r.crossings]
+    half = max(0.25 * abs(point), min(1.3 * min(near), 2.0 * abs(point))) if near else (
+        0.5 * abs(point))
+    layout = {
+        **_LAYOUT,
+        "xaxis": {**_AXIS, "domain": [0.0, 0.53], "title": {"text": "Re"}},
+        "yaxis": {**_AXIS, "title": {"text": "Im"}},
+        "xaxis2": {**_AXIS, "domain": [0.62, 1.0], "anchor": "y2", "title": {"text": "Re"},
+                   "range": [point - half, point + half]},
+        "yaxis2": {**_AXIS, "anchor": "x2", "range": [-half, half], "scaleanchor": "x2"},
+        "annotations": [
+            _title("Nyquist locus of L0 (unit gain)", 0.265),
+            _title("near -1/g", 0.81),
+        ],
+    }
+    return {"data": data, "layout": layout}
+
+
+def _title(text: str, x: float) -> dict[str, Any]:
+    return {"text": text, "x": x, "y": 1.0, "xref": "paper", "yref": "paper",
+            "xanchor": "center", "yanchor": "bottom", "showarrow": False,
+            "font": {"size": 14}}
+
+
+def _db(x: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return np.asarray(20.0 * np.log10(np.abs(x)))
+
+
+def mobility_figure(a: Analysis) -> Figure:
+    """Closed-loop mobility ``|c Xdot / F|`` in dB at the gain, and the plant's."""
+    loop = a.loop
+    physical = loop.plant.is_physical
+    x = a.frequency * loop.plant.natural_frequency_hz if physical else a.frequency
+    unit = "Hz" if physical else "Omega"
+    hover = f"{unit} = %{{x:.6g}}<br>%{{y:.4g}} dB<extra></extra>"
+    state = "stable" if a.margins.stable else "UNSTABLE: no steady state"
+    data = [
+        _line(x, _db(a.plant_mobility), "no control", hovertemplate=hover,
+              line={"color": _GREY, "dash": "dash"}),
+        _line(x, _db(a.mobility), f"closed loop, {loop.gain_unit} = {a.gain:.6g} ({state})",
+              hovertemplate=hover, line={"color": _BLUE if a.margins.stable else _RED}),
+    ]
+    layout = {
+        **_LAYOUT,
+        "title": {"text": "Closed-loop mobility", "font": {"size": 14}},
+        "xaxis": {**_AXIS, "type": "log", "title": {
+            "text": "frequency (Hz)" if physical else "Omega = omega / omega_n"}},
+        "yaxis": {**_AXIS, "title": {"text": "mobility |c Xdot / F| (dB)"}},
+    }
+    return {"data": data, "layout": layout}
+
+
+def empty_figure(message: str) -> Figure:
+    """A blank figure that says why there is nothing to draw."""
+    return {"data": [], "layout": {
+        **_LAYOUT, "height": 200, "xaxis": {"visible": False}, "yaxis": {"visible": False},
+        "annotations": [{"text": message, "showarrow": False, "x": 0.5, "y": 0.5,
+                         "xref": "paper", "yref": "paper", "font": {"size": 14}}]}}
+
+
+__all__ = ["config", "empty_figure", "mobility_figure", "nyquist_figure", "typed"]
