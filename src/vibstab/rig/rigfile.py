@@ -57,7 +57,7 @@ from typing import Any
 from .. import _validate as v
 from .._types import QUANTITIES, Quantity
 from ..blocks import Block, Delay, HighPass, LeakyIntegrator, LowPass, Rational, _hz_to_ratio
-from ..errors import ParameterError, VibstabError
+from ..errors import MissingParameterError, ParameterError, UsageError, VibstabError
 from ..loop import Loop
 from ..plant import Plant
 from .csvfile import FrequencyResponse, read_response
@@ -291,7 +291,7 @@ class _Reader:
                                + ", ".join(allowed))
         for k in required:
             if k not in table:
-                raise self.err(f"{where}.{k}", None, "given (it is required)")
+                raise MissingParameterError(f"{self.fname}: {where}.{k}", "it is required")
         return table
 
     def domain(self, domain: str, key: str, value: object) -> float:
@@ -346,8 +346,9 @@ def parse_rig(data: dict[str, Any], source: str | Path = "<rig>",
     direct = [k in plant for k in ("stiffness_n_per_m", "damping_ns_per_m")]
     if "mounts" in plant:
         if any(direct):
-            raise r.err("[plant] stiffness_n_per_m/damping_ns_per_m", "given",
-                        "absent when [[plant.mounts]] is given (give one or the other)")
+            raise UsageError(f"{r.fname}: [plant] stiffness_n_per_m and damping_ns_per_m must "
+                             "be left out when [[plant.mounts]] is given (give one or the "
+                             "other)")
         if not isinstance(plant["mounts"], list) or not plant["mounts"]:
             raise r.err("[[plant.mounts]]", plant["mounts"], "a non-empty array of tables")
         for i, mt in enumerate(plant["mounts"], start=1):
@@ -369,8 +370,8 @@ def parse_rig(data: dict[str, Any], source: str | Path = "<rig>",
                      plant["stiffness_n_per_m"])
         c = r.domain("damping_ns_per_m", "[plant] damping_ns_per_m", plant["damping_ns_per_m"])
     else:
-        raise r.err("[plant] stiffness_n_per_m, damping_ns_per_m", None,
-                    "both given, or [[plant.mounts]] given instead")
+        raise MissingParameterError(f"{r.fname}: [plant] stiffness_n_per_m, damping_ns_per_m",
+                                    "both, or [[plant.mounts]] instead")
     try:
         Plant.physical(mass, k, c)
     except ParameterError as exc:
