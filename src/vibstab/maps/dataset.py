@@ -20,10 +20,43 @@ from ._chain import ChainStructure
 from .engine import DEFAULT_CHUNK, stability_map
 
 DIM_ORDER = ("zeta", "alpha", "beta", "tau")
+MAX_AXIS = 10**7
+"""Most values of one swept parameter (the axis itself is held in memory)."""
+VARIABLE_ATTRS: dict[str, dict[str, str]] = {
+    "max_gain": {
+        "long_name": "maximum stable normalised feedback gain",
+        "comment": "inf where the closed loop is stable for all gains",
+    },
+    "critical_frequency": {
+        "units": "Omega = omega/omega_n",
+        "long_name": "normalised frequency of the instability at max_gain",
+        "comment": "NaN where stable for all gains; inf where max_gain = 1/lim|L0| "
+        "(acceleration feedback with a delay and no low-pass)",
+    },
+    "stable_for_all_gains": {"long_name": "closed loop stable for every gain > 0"},
+}
+"""Attributes of the data variables (``max_gain`` also gets ``units``)."""
 
 
-def parse_spec(name: str, text: str) -> FloatArray:
+def global_attrs(structure: ChainStructure, size: int, n_fallback: int) -> dict[str, Any]:
+    """The attributes of a map file: the chain, its units, counts and the source."""
+    return {
+        "feedback": structure.feedback,
+        "gain_unit": structure.gain_unit,
+        "chain": structure.describe(),
+        "highpass": structure.highpass,
+        "lowpass": structure.lowpass,
+        "delay": int(structure.delay),
+        "configurations": size,
+        "scalar_fallbacks": n_fallback,
+        "source": f"vibstab {__version__} exact vectorised engine (vibstab.maps)",
+    }
+
+
+def parse_spec(name: str, text: str, key: str | None = None) -> FloatArray:
     """Parse ``VALUE`` or ``START:STOP:NUM`` (``NUM`` values, logarithmically spaced).
+
+    With ``key``, every value must also lie in ``vibstab._validate.DOMAINS[key]``.
 
     Raises
     ------
@@ -35,24 +68,30 @@ def parse_spec(name: str, text: str) -> FloatArray:
     >>> parse_spec("--alpha", "1:100:3").tolist()
     [1.0, 10.0, 100.0]
     """
-    allowed = "a number > 0 or START:STOP:NUM (positive START, STOP; integer NUM >= 1)"
+    allowed = (f"a number > 0 or START:STOP:NUM (positive START, STOP; integer NUM from 1 "
+               f"to {MAX_AXIS:.0e})")
     parts = str(text).split(":")
     try:
         if len(parts) == 1:
             values = np.array([float(parts[0])])
         elif len(parts) == 3:
             start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
-            if num < 1 or not (math.isfinite(start) and math.isfinite(stop)):
+            if not 1 <= num <= MAX_AXIS or not (math.isfinite(start) and math.isfinite(stop)):
                 raise ValueError
             if start <= 0.0 or stop <= 0.0:
                 raise ValueError
             values = np.geomspace(start, stop, num)
         else:
             raise ValueError
-    except ValueError:
+    except (ValueError, OverflowError, MemoryError):
         raise ParameterError(name, text, allowed) from None
     if not np.all(np.isfinite(values) & (values > 0.0)):
         raise ParameterError(name, text, allowed)
+    if key is not None:
+        from .._validate import in_domain
+
+        for x in (values[0], values[-1]):  # geomspace is monotone: the ends decide
+            in_domain(key, float(x), name)
     return np.asarray(values, dtype=float)
 
 
@@ -216,29 +255,10 @@ def map_dataset(
         },
         coords=coords,
     )
-    ds["max_gain"].attrs.update(
-        units=structure.gain_unit,
-        long_name="maximum stable normalised feedback gain",
-        comment="inf where the closed loop is stable for all gains",
-    )
-    ds["critical_frequency"].attrs.update(
-        units="Omega = omega/omega_n",
-        long_name="normalised frequency of the instability at max_gain",
-        comment="NaN where stable for all gains; inf where max_gain = 1/lim|L0| "
-        "(acceleration feedback with a delay and no low-pass)",
-    )
-    ds["stable_for_all_gains"].attrs.update(long_name="closed loop stable for every gain > 0")
-    ds.attrs.update(
-        feedback=feedback,
-        gain_unit=structure.gain_unit,
-        chain=structure.describe(),
-        highpass=highpass,
-        lowpass=lowpass,
-        delay=int(structure.delay),
-        configurations=size,
-        scalar_fallbacks=n_fallback,
-        source=f"vibstab {__version__} exact vectorised engine (vibstab.maps)",
-    )
+    ds["max_gain"].attrs["units"] = structure.gain_unit
+    for name, attrs in VARIABLE_ATTRS.items():
+        ds[name].attrs.update(attrs)
+    ds.attrs.update(global_attrs(structure, size, n_fallback))
     return ds
 
 

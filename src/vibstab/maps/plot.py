@@ -16,10 +16,16 @@ import numpy as np
 from .._types import FloatArray
 
 ERROR_LEVELS = (0.01, 0.05, 0.2)
+BAND_COLOURS = ("#1a9850", "#91cf60", "#fee08b", "#f46d43")
+"""Within 1 %, 5 %, 20 %, and beyond."""
+
+
+def _swept(ds: Any) -> list[str]:
+    return [d for d in ds.max_gain.dims if ds.sizes[d] > 1]
 
 
 def _plane(ds: Any, x: str | None, y: str | None) -> tuple[str, str]:
-    dims = [d for d in ds.max_gain.dims if ds.sizes[d] > 1]
+    dims = _swept(ds)
     if x is None or y is None:
         if len(dims) != 2:
             raise ValueError(f"pick x and y: the map has swept dimensions {dims}")
@@ -28,19 +34,59 @@ def _plane(ds: Any, x: str | None, y: str | None) -> tuple[str, str]:
     return x, y
 
 
-def _select(ds: Any, x: str, y: str) -> Any:
+def _select(ds: Any, x: str, y: str | None = None) -> Any:
     extra = {d: 0 for d in ds.dims if d not in (x, y)}
     return ds.isel(extra) if extra else ds
+
+
+def _axes(ax: Any) -> Any:
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(6.4, 4.8), layout="constrained")
+    return ax
+
+
+def log_ticks(lo: float, hi: float, n: int = 5) -> list[float]:
+    """Colour-bar ticks from ``lo`` to ``hi`` on a log scale, both ends included.
+
+    Decades when the range spans at least two, otherwise ``n`` log-spaced values
+    rounded to three significant digits (so a narrow range still shows both ends).
+
+    Examples
+    --------
+    >>> log_ticks(1000.0, 1200.0, 3)
+    [1000.0, 1100.0, 1200.0]
+    >>> log_ticks(0.05, 30.0)
+    [0.05, 0.1, 1.0, 10.0, 30.0]
+    """
+    if hi / lo >= 100.0:
+        first, last = math.ceil(math.log10(lo)), math.floor(math.log10(hi))
+        decades = [10.0**k for k in range(first, last + 1)]
+        inner = [t for t in decades if lo * 1.5 < t < hi / 1.5]
+        return [lo, *inner, hi]
+    out = []
+    for t in np.geomspace(lo, hi, n):
+        r = float(f"{t:.3g}")
+        out.append(min(max(r, lo), hi))
+    out[0], out[-1] = lo, hi
+    return sorted(set(out))
+
+
+def _tick_label(t: float) -> str:
+    return f"{t:.4g}"
 
 
 def plot_gain_map(ds: Any, x: str | None = None, y: str | None = None, ax: Any = None) -> Any:
     """Filled contours of ``max_gain`` over the ``x``-``y`` plane (log axes, log colour).
 
+    A map with one swept parameter is drawn as a curve of ``max_gain`` against it.
+
     Parameters
     ----------
     ds : xarray.Dataset
-        A map from :func:`vibstab.maps.dataset.map_dataset` with two swept dimensions
-        (other dimensions are taken at their first value).
+        A map from :func:`vibstab.maps.dataset.map_dataset` with one or two swept
+        dimensions (other dimensions are taken at their first value).
     x, y : str, optional
         Dimension names; by default alpha or tau on x.
     ax : matplotlib.axes.Axes, optional
@@ -49,22 +95,39 @@ def plot_gain_map(ds: Any, x: str | None = None, y: str | None = None, ax: Any =
     -------
     matplotlib.axes.Axes
     """
-    import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
+    unit = ds.attrs.get("gain_unit", "")
+    ax = _axes(ax)
+    ax.set_title(str(ds.attrs.get("chain", "")), fontsize=8)
+    if y is None and len(_swept(ds)) == 1:
+        x = x or _swept(ds)[0]
+        sub = _select(ds, x)
+        g = np.asarray(sub.max_gain.values, dtype=float)
+        ax.loglog(sub[x].values, np.where(np.isfinite(g), g, np.nan), color="C0")
+        stable = np.asarray(sub.stable_for_all_gains.values, dtype=bool)
+        if np.any(stable):
+            xs = sub[x].values
+            ax.fill_between(xs, 0, 1, where=stable, transform=ax.get_xaxis_transform(),
+                            color="0.85", label="stable for all gains")
+            ax.legend(fontsize=8)
+        ax.set_xlabel(x)
+        ax.set_ylabel(f"max gain ({unit})")
+        return ax
     x, y = _plane(ds, x, y)
     sub = _select(ds, x, y)
     g = sub.max_gain.transpose(y, x).values
     finite = np.isfinite(g) & (g > 0)
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6.4, 4.8))
     if np.any(finite):
         lo, hi = float(np.min(g[finite])), float(np.max(g[finite]))
         hi = max(hi, lo * 1.0001)
         levels = np.geomspace(lo, hi, 25)
         cs = ax.contourf(sub[x].values, sub[y].values, np.where(finite, g, np.nan),
                          levels=levels, norm=LogNorm(lo, hi), cmap="viridis")
-        ax.figure.colorbar(cs, ax=ax, label=f"max gain ({ds.attrs.get('gain_unit', '')})")
+        bar = ax.figure.colorbar(cs, ax=ax, label=f"max gain ({unit})")
+        ticks = log_ticks(lo, hi)
+        bar.set_ticks(ticks, labels=[_tick_label(t) for t in ticks])
+        bar.minorticks_off()
     stable = sub.stable_for_all_gains.transpose(y, x).values.astype(bool)
     if np.any(stable):
         ax.contourf(sub[x].values, sub[y].values, stable.astype(float), levels=[0.5, 1.5],
@@ -73,7 +136,6 @@ def plot_gain_map(ds: Any, x: str | None = None, y: str | None = None, ax: Any =
     ax.set_yscale("log")
     ax.set_xlabel(x)
     ax.set_ylabel(y)
-    ax.set_title(str(ds.attrs.get("chain", "")), fontsize=8)
     return ax
 
 
@@ -122,31 +184,42 @@ def plot_approximation_error(
     """Where the paper's max-gain formula holds within 1 %, 5 % and 20 %.
 
     Shades the regions by the error band and draws the 1 %, 5 % and 20 % contours of
-    :func:`approximation_error`.
+    :func:`approximation_error`; with one swept parameter, the error against it with
+    the three levels as lines.
 
     Returns
     -------
     matplotlib.axes.Axes
     """
-    import matplotlib.pyplot as plt
-
+    ax = _axes(ax)
+    ax.set_title(f"paper's formula vs exact: {ds.attrs.get('chain', '')}", fontsize=8)
+    err_all = approximation_error(ds).to_dataset()
+    if y is None and len(_swept(ds)) == 1:
+        x = x or _swept(ds)[0]
+        e = _select(err_all, x)["relative_error"].values
+        ax.loglog(ds[x].values, e, color="C0", label="|paper / exact - 1|")
+        for lv, color in zip(ERROR_LEVELS, BAND_COLOURS[1:], strict=True):
+            ax.axhline(lv, color=color, lw=1.0, ls="--", label=f"{100 * lv:g} %")
+        ax.legend(fontsize=8)
+        ax.set_xlabel(x)
+        ax.set_ylabel("relative error")
+        return ax
     x, y = _plane(ds, x, y)
-    err = _select(approximation_error(ds).to_dataset(), x, y)["relative_error"]
+    err = _select(err_all, x, y)["relative_error"]
     e = err.transpose(y, x).values
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6.4, 4.8))
     xs, ys = ds[x].values, ds[y].values
     if np.any(np.isfinite(e)):
         top = max(1.0, float(np.nanmax(np.where(np.isfinite(e), e, 0.0)))) * 2.0
         bands = [0.0, *ERROR_LEVELS, top]
         cf = ax.contourf(xs, ys, np.where(np.isfinite(e), e, top), levels=bands,
-                         colors=["#1a9850", "#91cf60", "#fee08b", "#f46d43"])
+                         colors=list(BAND_COLOURS))
         cs = ax.contour(xs, ys, e, levels=list(ERROR_LEVELS), colors="k", linewidths=0.8)
         ax.clabel(cs, fmt={lv: f"{100 * lv:g} %" for lv in ERROR_LEVELS}, fontsize=7)
-        ax.figure.colorbar(cf, ax=ax, spacing="uniform", label="|paper / exact - 1|")
+        bar = ax.figure.colorbar(cf, ax=ax, spacing="uniform", label="|paper / exact - 1|")
+        bar.set_ticks(bands, labels=["0", *(f"{100 * lv:g} %" for lv in ERROR_LEVELS),
+                                     f"{100 * top:.3g} %"])
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(x)
     ax.set_ylabel(y)
-    ax.set_title(f"paper's formula vs exact: {ds.attrs.get('chain', '')}", fontsize=8)
     return ax
