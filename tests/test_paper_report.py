@@ -40,9 +40,10 @@ def test_files_written(built):
     for anchor in links:
         assert f"id='{anchor}'" in html, anchor
     assert html.count("<details") >= 4
-    # the rows in view above the collapsed Tables 1-2 are those with the largest errors
+    # in view above the collapsed Tables 1-2: each non-trivial cell's worst point
     view = html.split("id='tables12-table'")[1].split("<details")[0]
-    assert "unconditionally stable" not in view and view.count("<tr>") == 8 + 1
+    assert "unconditionally stable" not in view and view.count("<tr>") == 15 + 1
+    assert "-10.1 %" in view  # acceleration, 6 filters, alpha = 10, zeta = 0.05
 
 
 def test_results_schema(built):

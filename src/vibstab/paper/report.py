@@ -139,11 +139,21 @@ def _table(head: Sequence[str], body: Sequence[Sequence[str]], tid: str = "") ->
 
 
 def _collapsed(head: Sequence[str], body: Sequence[Sequence[str]], key: Sequence[float],
-               tid: str, what: str) -> str:
-    """The ``IN_VIEW`` rows of largest ``key`` in view, the whole table behind details."""
-    order = sorted(range(len(body)), key=lambda i: -key[i])[:IN_VIEW]
+               tid: str, what: str, groups: Sequence[object] | None = None) -> str:
+    """Rows of largest ``key`` in view, the whole table behind details.
+
+    In view: the ``IN_VIEW`` largest, or with ``groups`` the largest of each group.
+    """
+    if groups is None:
+        order = sorted(range(len(body)), key=lambda i: -key[i])[:IN_VIEW]
+    else:
+        best: dict[object, int] = {}
+        for i, g in enumerate(groups):
+            if g not in best or key[i] > key[best[g]]:
+                best[g] = i
+        order = list(best.values())
     top = [body[i] for i in sorted(order)]
-    return (f"<p>The {len(top)} rows with the largest {what}:</p>" + _table(head, top, tid)
+    return (f"<p>In view, {what}:</p>" + _table(head, top, tid)
             + f"<details><summary>all {len(body)} rows</summary>"
             + _table(head, body) + "</details>")
 
@@ -172,7 +182,7 @@ def _tables12_html(rows: list[TableRow]) -> str:
     t2 = {(r.feedback, r.highpass_filters, r.alpha, r.zeta): r for r in rows if r.table == "2"}
     head = ("feedback", "filters", "alpha", "zeta", "source", "Table 1 formula", "approx",
             "exact", "error", "Table 2 formula", "approx", "exact", "error")
-    body, key, stable = [], [], 0
+    body, key, cells, stable = [], [], [], 0
     for k, r1 in t1.items():
         r2 = t2[k]
         if r1.exact_stable_for_all_gains and r1.approx_max_gain is None:
@@ -185,9 +195,11 @@ def _tables12_html(rows: list[TableRow]) -> str:
                      _num(r2.approx_critical_frequency), _num(r2.exact_critical_frequency, 10),
                      _err(r2.relative_error)))
         key.append(max(abs(r1.relative_error or 0.0), abs(r2.relative_error or 0.0)))
+        cells.append((r1.feedback, r1.highpass_filters))
     return (f"<p>{stable} rows where formula and engine agree that the loop is stable for all "
             "gains are left out (they are in results.json).</p>"
-            + _collapsed(head, body, key, "tables12-table", "approximation error (either table)"))
+            + _collapsed(head, body, key, "tables12-table", "for each cell the parameter point "
+                         "where its formulas err most (either table)", cells))
 
 
 def _table3_html(rows: list[TableRow]) -> str:
@@ -204,7 +216,8 @@ def _table3_html(rows: list[TableRow]) -> str:
                      _err(r.relative_error_critical_frequency)))
         key.append(max(abs(r.relative_error or 0.0),
                        abs(r.relative_error_critical_frequency or 0.0)))
-    return _collapsed(head, body, key, "table3-table", "approximation error")
+    return _collapsed(head, body, key, "table3-table",
+                      f"the {IN_VIEW} rows with the largest approximation error")
 
 
 def _derived_html() -> str:
