@@ -79,7 +79,19 @@ class NyquistResponse(DictResult):
         return np.asarray(self.gain * self.response)
 
     def plot(self, ax: Axes | None = None, **kw: Any) -> Axes:
-        """Draw the locus ``g L0`` with ``-1`` and the crossings (:func:`vibstab.plot.nyquist`)."""
+        """Draw the locus ``g L0`` with ``-1`` and the crossings.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; a new figure if None.
+        **kw
+            Passed to :func:`vibstab.plot.nyquist` (``mirror``, line style).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         from . import plot
 
         return plot.nyquist(self, ax=ax, **kw)

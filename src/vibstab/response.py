@@ -389,6 +389,22 @@ def mean_square_ratio(
     *,
     weighting: Weighting = "uniform",
 ) -> FloatArray:
-    """``mean_square(loop, g, band, weighting=...).ratio`` for each gain, as an array."""
+    """``mean_square(loop, g, band, weighting=...).ratio`` for each gain, as an array.
+
+    Parameters
+    ----------
+    loop : Loop
+        The loop, as for :func:`mean_square`.
+    gains : array_like of float
+        Normalised gains, >= 0.
+    band : (float, float), optional
+        ``(Omega1, Omega2)``.
+    weighting : {"uniform", "log"}, optional
+        As for :func:`mean_square`.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     out = [mean_square(loop, float(g), band, weighting=weighting).ratio for g in gains]
     return np.asarray(out, dtype=float)

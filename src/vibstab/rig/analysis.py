@@ -171,8 +171,16 @@ class RigAnalysis(DictResult):
     def plot(self, comparison: OpenLoopComparison | None = None) -> dict[str, Figure]:
         """The analysis's figures: Nyquist, mobility and Bode (and the measured overlay).
 
-        See :func:`vibstab.rig.plots.figures`; needs matplotlib. The keys are the
-        names of the files that ``vibstab analyse --out`` writes, without ``.png``.
+        Parameters
+        ----------
+        comparison : OpenLoopComparison, optional
+            A measured open loop to overlay on the model's Nyquist plot.
+
+        Returns
+        -------
+        dict of str to matplotlib.figure.Figure
+            See :func:`vibstab.rig.plots.figures`; needs matplotlib. The keys are the
+            names of the files that ``vibstab analyse --out`` writes, without ``.png``.
         """
         from .plots import figures
 
@@ -212,6 +220,19 @@ def _grid(loop: Loop, band: tuple[float, float], n: int = 4000) -> FloatArray:
 
 def attenuation(loop: Loop, gain: float, band_hz: tuple[float, float]) -> Attenuation:
     """Peak and mean-square reduction at normalised ``gain`` over ``band_hz``.
+
+    Parameters
+    ----------
+    loop : Loop
+        The loop, physical plant (analytic or with measured blocks).
+    gain : float
+        Normalised gain.
+    band_hz : (float, float)
+        The band in Hz.
+
+    Returns
+    -------
+    Attenuation
 
     Notes
     -----
