@@ -8,9 +8,18 @@ data. Outside it nothing is known about ``M`` but a bound on its magnitude, so a
 crossing there cannot be excluded; what can be shown is that it cannot matter below
 a gain:
 
-    beyond the range ``|L0| <= B = sup |A| * prod max|M_i|`` (exact sup of the
-    rational ``|A|``), so the ray ``(-inf, -1/g)`` meets that part of the locus
-    only if ``g >= 1/B``.
+    beyond the range ``|L0| <= B = sup |A| * (bound of prod |M_i|)`` (exact sup of
+    the rational ``|A|``, separately below and above), so the ray ``(-inf, -1/g)``
+    meets that part of the locus only if ``g >= 1/B``.
+
+The bound of ``|M_i|`` beyond the range is an assumption, stated in every answer
+(:mod:`vibstab.rig.measured_bounds`): by default, beyond each end a block's
+magnitude does not exceed its value at that end; ``outside="trend"`` follows the
+last decade's trend, ``outside="peak"`` takes the peak, and ``strict=True`` uses
+only bounds stated with the blocks. The max gain and critical frequency come with
+intervals that contain the true limit when the response curves between samples no
+more than twice as fast as the samples show and each sample is within its stated
+noise of the truth.
 
 Below ``g_checked = 1/B`` the winding number is therefore exact from the
 in-range crossings. If the closed loop goes unstable below ``g_checked`` the max
@@ -34,9 +43,19 @@ from .._results import SKIP, DictResult
 from .._types import Quantity
 from ..blocks import Block
 from ..errors import CannotAssessError, ModelError
-from ..limits import Crossing, Event, SIResult, StabilityLimits, stability_limits, sweep_winding
+from ..limits import (
+    Crossing,
+    Event,
+    SIResult,
+    StabilityLimits,
+    analytic_factors,
+    stability_limits,
+    sweep_winding,
+)
 from ..loop import Loop
+from . import measured_bounds as mb
 from .measured import Measured
+from .measured_bounds import Outside
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -77,6 +96,18 @@ class MeasuredLimits(SIResult, DictResult):
         Why the answer is what it is, in words.
     method : {"measured-data"}
         How the limits were found.
+    max_gain_interval, critical_frequency_interval : (float, float) or None
+        Enclosures of the true max gain and critical frequency (normalised) under
+        :attr:`assumption` (the upper end may be ``inf``); None when not assessable.
+    outside : {"end", "trend", "peak"}
+        The assumption beyond the measured range (see
+        :mod:`vibstab.rig.measured_bounds`).
+    strict : bool
+        Whether only bounds stated with the blocks were used.
+    assumption : str
+        What the answer rests on, in words (beyond the range, between samples).
+    warnings : tuple of str
+        Reasons to doubt the data (a phase step above 90 degrees between samples).
     loop : Loop or None
         The loop (not in :meth:`to_dict`, which adds ``stable_for_all_gains`` and,
         for a physical plant, the SI views).
@@ -96,8 +127,30 @@ class MeasuredLimits(SIResult, DictResult):
     reason: str
     method: Literal["measured-data"] = "measured-data"
     loop: Loop | None = field(default=None, repr=False, compare=False, metadata=SKIP)
+    max_gain_interval: tuple[float, float] | None = None
+    critical_frequency_interval: tuple[float, float] | None = None
+    outside: str = "end"
+    strict: bool = False
+    assumption: str = ""
+    warnings: tuple[str, ...] = ()
 
     stable_for_all_gains = False
+
+    @property
+    def max_gain_si_interval(self) -> tuple[float, float] | None:
+        """``max_gain_interval`` in SI units (None for a non-physical plant)."""
+        iv = self.max_gain_interval
+        if iv is None or self.loop is None or not self.loop.plant.is_physical:
+            return None
+        return self.loop.gain_to_si(iv[0]), self.loop.gain_to_si(iv[1])
+
+    @property
+    def critical_frequency_hz_interval(self) -> tuple[float, float] | None:
+        """``critical_frequency_interval`` in Hz (None for a non-physical plant)."""
+        iv = self.critical_frequency_interval
+        if iv is None or self.loop is None or not self.loop.plant.is_physical:
+            return None
+        return self.loop.frequency_to_hz(iv[0]), self.loop.frequency_to_hz(iv[1])
 
     @property
     def frequency_range_hz(self) -> tuple[float, float] | None:
@@ -119,6 +172,15 @@ class MeasuredLimits(SIResult, DictResult):
         Counted from the in-range crossings below ``gain`` (twice each: the mirrored
         half of the contour), exact for ``gain < gain_checked_up_to``; None also when
         ``-1/g`` lies on a crossing (a marginal closed loop).
+
+        Parameters
+        ----------
+        gain : float
+            Normalised gain (unit :attr:`gain_unit`).
+
+        Returns
+        -------
+        int or None
         """
         if gain >= self.gain_checked_up_to or any(c.gain == gain for c in self.crossings):
             return None
@@ -141,14 +203,29 @@ class MeasuredLimits(SIResult, DictResult):
                     ("max_gain_si", self.max_gain_si, None),
                     ("critical_frequency_hz", self.critical_frequency_hz, None),
                     ("gain_checked_up_to_si", loop.gain_to_si(self.gain_checked_up_to), None),
-                    ("frequency_range_hz", rng, None)]
+                    ("frequency_range_hz", rng, None),
+                    ("max_gain_si_interval", self.max_gain_si_interval, None),
+                    ("critical_frequency_hz_interval", self.critical_frequency_hz_interval,
+                     None)]
         return out
 
     def plot(self, ax: Axes | None = None, gain: float | None = None, **kw: Any) -> Axes:
         """Nyquist locus on the measured range with the in-range crossings marked.
 
-        At ``gain``, by default the max gain (half the gain checked when the data cannot
-        assess it); see :func:`vibstab.plot.nyquist`. Needs matplotlib and the loop.
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; a new figure if None.
+        gain : float, optional
+            Normalised gain; by default the max gain (half the gain checked when the
+            data cannot assess it).
+        **kw
+            Passed to :func:`vibstab.plot.nyquist`.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            Needs matplotlib and the loop.
         """
         from .. import plot
 
@@ -161,11 +238,7 @@ class MeasuredLimits(SIResult, DictResult):
         return self
 
 
-def _analytic_factors(loop: Loop) -> Factors:
-    z, p, k = loop.zpk()
-    zeta = loop.plant.zeta
-    return Factors(zeros=z, poles=p, k=k, tau=loop.tau,
-                   plant_zeta=zeta if zeta < 1.0 else None)
+_analytic_factors = analytic_factors  # the engine's, under the name the tests import
 
 
 def sup_magnitude(f: Factors, a: float, b: float) -> float:
@@ -176,20 +249,7 @@ def sup_magnitude(f: Factors, a: float, b: float) -> float:
     ``|A(j w)|^2 = N(w)/D(w)`` is a ratio of polynomials; its sup over an interval is
     at an end (or its limit) or at a real root of ``N' D - N D'``.
     """
-    P = np.polynomial.Polynomial
-    num = P([f.k**2])
-    for z in f.zeros:
-        num = num * P([abs(z) ** 2, -2.0 * z.imag, 1.0])
-    den = P([1.0])
-    for q in f.poles:
-        den = den * P([abs(q) ** 2, -2.0 * q.imag, 1.0])
-    cand: list[float] = []
-    crit = (num.deriv() * den - num * den.deriv()).trim()
-    if crit.degree() >= 1:
-        for r in np.asarray(crit.roots(), dtype=complex):
-            x = float(r.real)
-            if abs(r.imag) <= tol.REAL_ROOT_RTOL * max(abs(r), 1e-300) and a <= x <= b and x > 0.0:
-                cand.append(x)
+    cand = [x for x in f.magnitude_turns() if a <= x <= b]
     hi_end = b if math.isfinite(b) else max(1e6 * max(a, 1.0), 1e6 * float(np.max(f.scales(),
                                                                                   initial=1.0)))
     lo_end = a if a > 0.0 else 1e-6 * min(b, float(np.min(f.scales(), initial=1.0)))
@@ -237,6 +297,8 @@ def measured_limits(
     *,
     points_per_decade: int = POINTS_PER_DECADE,
     outside_magnitude: float | None = None,
+    outside: Outside = "end",
+    strict: bool = False,
 ) -> MeasuredLimits:
     """Stability limits of a loop with measured blocks, from the data within their range.
 
@@ -248,10 +310,14 @@ def measured_limits(
         Points per decade of the initial partition, added to the measured samples;
         intervals are then subdivided where the phase enclosure requires it.
     outside_magnitude : float, optional
-        Bound of ``prod |M_i|`` outside the measured range; by default the product
-        of each block's :attr:`Measured.bound_outside` (its largest measured
-        magnitude unless stated: a device has no more gain outside its measured band
-        than inside it).
+        A stated bound of ``prod |M_i|`` on both sides outside the measured range
+        (overrides the blocks' bounds).
+    outside : {"end", "trend", "peak"}, optional
+        The assumption beyond the range for a block without a stated bound: its
+        magnitude at that end (default), its last-decade trend, or its peak.
+    strict : bool, optional
+        Use only bounds stated with the blocks (``max_magnitude_below``,
+        ``_above``, ``_outside``): the answer is proved from them alone.
 
     Returns
     -------
@@ -263,10 +329,38 @@ def measured_limits(
     samples and a log grid by rigorous subdivision (exact phase and rate enclosures
     of the analytic part, the measured phases being linear in ``ln Omega`` between
     samples); every bracket of an odd multiple of pi is refined by Brent's method on
-    the interpolated phase, and ``|L0|`` there is the interpolated magnitude. The
-    accuracy is that of the interpolation: for first-order shapes sampled at 10 to 80
-    points per decade, 1e-4 to 1e-5 relative. See the module docstring for the bound
-    beyond the range.
+    the interpolated phase, and ``|L0|`` there is the interpolated magnitude.
+
+    The error of that interpolation is not assumed small: ``max_gain_interval`` and
+    ``critical_frequency_interval`` enclose the true limit (see
+    :func:`vibstab.rig.measured_bounds.limit_intervals`). Measured on the issue-15
+    acceleration rig (2nd-order low-pass 1 kHz, damping 0.7, and a 200 us delay,
+    measured 0.01 Hz-20 kHz, true 4.61695 kg), noise-free: relative width 0.29 at 5
+    points per decade, 0.088 at 10, 1.3e-3 at 20, 2.9e-4 at 80, each containing the
+    truth (``tests/test_measured_intervals.py``).
+
+    Examples
+    --------
+    A measured 2nd-order low-pass (1 kHz, damping 0.7; 80 points per decade) and a
+    200 us delay in an acceleration loop; the exact limit is 4.61515 kg:
+
+    >>> import numpy as np
+    >>> from vibstab import Loop, Plant
+    >>> from vibstab.blocks import Delay
+    >>> from vibstab.rig import Measured
+    >>> plant = Plant.physical(2.9, 4800.0, 36.0)
+    >>> fn = plant.natural_frequency_hz
+    >>> f = np.geomspace(0.01, 2e4, 504)
+    >>> s = 2j * np.pi * f
+    >>> wc = 2 * np.pi * 1000.0
+    >>> lp = Measured.from_response(f, wc**2 / (s * s + 1.4 * wc * s + wc**2),
+    ...                             natural_frequency_hz=fn, normalise=False)
+    >>> lim = measured_limits(Loop(plant, "acceleration", (lp, Delay.from_seconds(2e-4, fn))))
+    >>> lim.assessable, round(lim.max_gain_si, 3)
+    (True, 4.616)
+    >>> lo, hi = lim.max_gain_si_interval
+    >>> bool(lo <= 4.61515 <= hi), round(hi - lo, 4)
+    (True, 0.0019)
     """
     measured: list[Measured] = []
     analytic: list[Block] = []
@@ -288,17 +382,20 @@ def measured_limits(
     terms = measured_terms(f, measured)
     crossings: list[Crossing] = []
     events: list[Event] = []
-    for w, d in in_range_crossings(terms, lo, hi, points_per_decade):
+    found = in_range_crossings(terms, lo, hi, points_per_decade)
+    for w, d in found:
         mag = float(np.exp(terms.logmag(np.array([w]))[0]))
         crossings.append(Crossing(frequency=w, real=-mag, direction=d))
         events.append((1.0 / mag, 2.0 * d, w))
-    m_out = (float(np.prod([m.bound_outside for m in measured]))
-             if outside_magnitude is None else float(outside_magnitude))
-    b_low = sup_magnitude(f, 0.0, lo) * m_out
-    b_high = sup_magnitude(f, hi, math.inf) * m_out
+    kw = {"outside": outside, "strict": strict, "outside_magnitude": outside_magnitude,
+          "points_per_decade": points_per_decade}
+    ass = mb.assess(f, terms, measured, lo, hi, found, **kw)  # type: ignore[arg-type]
+    b_low, b_high, cap = ass.bound_below, ass.bound_above, ass.cap
     bound = max(b_low, b_high)
-    cap = math.inf if bound == 0.0 else 1.0 / bound
     open_intervals, max_gain, crit = sweep_winding(events, cap)
+    if max_gain is not None:
+        ass = mb.assess(f, terms, measured, lo, hi, found, max_gain=max_gain,
+                        **kw)  # type: ignore[arg-type]
     intervals = tuple((a, cap if b is None else b) for a, b in open_intervals)
     fn = loop.plant.natural_frequency_hz if loop.plant.is_physical else None
 
@@ -314,7 +411,12 @@ def measured_limits(
     if max_gain is not None:
         reason = (f"the crossing at {where(crit or 0.0)} inside the measured range sets the "
                   f"max gain; outside the range ({where(lo)} to {where(hi)}) |L0| <= "
-                  f"{bound:.3g}, so no crossing there can act below gain {gain(cap)}")
+                  f"{b_low:.3g} below and {b_high:.3g} above, so no crossing there can act "
+                  f"below gain {gain(cap)}")
+    elif cap == 0.0:
+        reason = ("cannot assess: no bound of the measured blocks' magnitude beyond the "
+                  f"measured range ({where(lo)} to {where(hi)}) is stated, and strict mode "
+                  "proves nothing without one; state max_magnitude_below/above")
     else:
         side = "below" if b_low >= b_high else "above"
         edge = lo if side == "below" else hi
@@ -336,6 +438,12 @@ def measured_limits(
         bound_above=b_high,
         reason=reason,
         loop=loop,
+        max_gain_interval=ass.max_gain_interval,
+        critical_frequency_interval=ass.critical_frequency_interval,
+        outside=outside,
+        strict=strict,
+        assumption=ass.assumption,
+        warnings=ass.warnings,
     )
 
 
