@@ -23,7 +23,7 @@ import numpy as np
 from .._types import FloatArray, Quantity
 from ._chain import ChainStructure
 from .dataset import DIM_ORDER, VARIABLE_ATTRS, _inputs, global_attrs
-from .engine import Backend, stability_map
+from .engine import DEFAULT_CHUNK, Backend, stability_map
 
 DEFAULT_BLOCK = 1 << 20
 """Configurations per block written at once (about 100 MB of working memory)."""
@@ -90,7 +90,7 @@ def compute_block(
         [params["alpha"]] * structure.highpass if structure.highpass else [],
         [params["beta"]] * structure.lowpass if structure.lowpass else [],
         params.get("tau"),
-        chunk=max(n, 1),
+        chunk=max(n, 1) if backend == "numba" else DEFAULT_CHUNK,  # NumPy: cache-sized
         backend=backend,
     )
     return r.max_gain, r.critical_frequency, r.stable_for_all_gains, r.n_fallback
