@@ -21,6 +21,7 @@ Oracles (see ``tests/test_oracle_*.py``, whose helpers this reuses):
 from __future__ import annotations
 
 import json
+import os
 import platform
 import sys
 import time
@@ -93,11 +94,17 @@ def pade() -> dict[str, object]:
 def mpmath_crossings() -> dict[str, object]:
     ew = eg = 0.0
     claimed = 0.0
+    skipped = []
     for spec in MP_CASES:
-        w, g, acc = max_crossing_errors(spec)
+        try:
+            w, g, acc = max_crossing_errors(spec)
+        except vs.ParameterError as exc:  # a case outside the input domains
+            skipped.append(f"{spec}: {exc}")
+            continue
         ew, eg, claimed = max(ew, w), max(eg, g), max(claimed, acc)
     return {
-        "chains": len(MP_CASES),
+        "chains": len(MP_CASES) - len(skipped),
+        "skipped_outside_input_domains": skipped,
         "digits": 40,
         "max_rel_error_frequency": ew,
         "max_rel_error_gain": eg,
@@ -123,6 +130,7 @@ def main() -> None:
         "tests/test_properties.py tests/test_cli_limit.py tests/test_model.py "
         "tests/test_margins.py tests/test_eq6a.py",
         "python": platform.python_version(),
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.system()}",
         "vibstab": vs.__version__,
     }
     for name, fn in (
