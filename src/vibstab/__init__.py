@@ -18,6 +18,18 @@ from .approximations import (
     table3,
 )
 from .blocks import Block, Delay, HighPass, LeakyIntegrator, LowPass, Rational
+from .dynamics import (
+    ClosedLoopPoles,
+    DampingCurve,
+    PlantMode,
+    RootLocus,
+    Simulation,
+    closed_loop_poles,
+    damping_vs_gain,
+    plant_mode,
+    root_locus,
+    simulate,
+)
 from .errors import CannotAssessError, ModelError, ParameterError, VibstabError
 from .limits import Crossing, StabilityLimits, stability_limits
 from .loop import Loop, make_loop, make_physical_loop
@@ -31,7 +43,9 @@ __all__ = [
     "Approximation",
     "Block",
     "CannotAssessError",
+    "ClosedLoopPoles",
     "Crossing",
+    "DampingCurve",
     "Delay",
     "HighPass",
     "LeakyIntegrator",
@@ -42,10 +56,15 @@ __all__ = [
     "NyquistResponse",
     "ParameterError",
     "Plant",
+    "PlantMode",
     "Rational",
+    "RootLocus",
+    "Simulation",
     "StabilityLimits",
     "VibstabError",
     "__version__",
+    "closed_loop_poles",
+    "damping_vs_gain",
     "eq6a",
     "eq6b",
     "make_loop",
@@ -53,6 +72,9 @@ __all__ = [
     "margins",
     "nyquist_response",
     "paper_approximation",
+    "plant_mode",
+    "root_locus",
+    "simulate",
     "stability_limits",
     "table1_2",
     "table3",

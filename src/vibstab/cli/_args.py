@@ -6,6 +6,7 @@ the option (``--zeta must be a number in [1e-06, 1000] (got '-0.05')``).
 
 from __future__ import annotations
 
+import argparse
 from collections.abc import Callable
 
 from .. import _validate as v
@@ -67,6 +68,28 @@ def count(name: str, text: str | None, key: str | None = None) -> int | None:
     if n < 0:
         raise ParameterError(name, text, "an integer >= 0")
     return n
+
+
+def add_loop_arguments(p: argparse.ArgumentParser) -> None:
+    """The loop flags of ``vibstab limit``, shared by the commands that take one loop.
+
+    Read them back with :func:`vibstab.cli.cmd_limit.loop_from_args`.
+    """
+    p.add_argument("--feedback", required=True, metavar="{acceleration,velocity,displacement}")
+    nd = p.add_argument_group("non-dimensional form")
+    nd.add_argument("--zeta", metavar="Z", help="damping ratio, > 0")
+    nd.add_argument("--highpass", metavar="N", help="number of identical high-pass filters")
+    nd.add_argument("--alpha", metavar="A[,A2,...]",
+                    help="omega_n/omega_c: one value with --highpass N, or one per filter")
+    nd.add_argument("--lowpass", metavar="B1[,B2,...]", help="beta = omega_lp/omega_n per filter")
+    nd.add_argument("--delay", metavar="TAU", help="normalised delay tau = T/T_n")
+    ph = p.add_argument_group("physical form (SI)")
+    ph.add_argument("--mass", metavar="KG")
+    ph.add_argument("--stiffness", metavar="N_PER_M")
+    ph.add_argument("--damping", metavar="NS_PER_M")
+    ph.add_argument("--highpass-hz", metavar="F1[,F2,...]", help="high-pass corners in Hz")
+    ph.add_argument("--lowpass-hz", metavar="F1[,F2,...]", help="low-pass corners in Hz")
+    ph.add_argument("--delay-s", metavar="T", help="delay in seconds")
 
 
 positive = v.positive

@@ -1,0 +1,104 @@
+"""``vibstab poles``: the closed-loop poles of one loop at one gain."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from .. import _validate as v
+from ..errors import ParameterError
+from ..limits import StabilityLimits, stability_limits
+from ..loop import Loop
+from . import _args
+
+
+def add_gain_arguments(p: argparse.ArgumentParser) -> None:
+    """``--gain``, ``--gain-si`` and ``--gain-fraction`` (exactly one is required)."""
+    p.add_argument("--gain", metavar="G", help="normalised gain (g/m, g/c_crit or g/k)")
+    p.add_argument("--gain-si", metavar="G_SI",
+                   help="gain in SI units (kg, N s/m or N/m; physical form)")
+    p.add_argument("--gain-fraction", metavar="F", help="F times the max gain")
+
+
+def gain_from_args(args: argparse.Namespace, loop: Loop, lim: StabilityLimits) -> float:
+    """The normalised gain the arguments ask for."""
+    given = [n for n, x in (("--gain", args.gain), ("--gain-si", args.gain_si),
+                            ("--gain-fraction", args.gain_fraction)) if x is not None]
+    if len(given) != 1:
+        raise ParameterError("/".join(given) or "--gain", "given" if given else None,
+                             "exactly one of --gain, --gain-si, --gain-fraction")
+    if args.gain is not None:
+        return v.positive("--gain", args.gain)
+    if args.gain_si is not None:
+        if not loop.plant.is_physical:
+            raise ParameterError("--gain-si", args.gain_si, "used with the physical form")
+        return loop.gain_from_si(v.positive("--gain-si", args.gain_si))
+    f = v.positive("--gain-fraction", args.gain_fraction)
+    if lim.max_gain is None:
+        raise ParameterError("--gain-fraction", args.gain_fraction,
+                             "used with a loop that has a max gain",
+                             "this loop is stable for all gains")
+    return f * lim.max_gain
+
+
+def register(sub: Any) -> None:
+    """Add the ``poles`` subcommand."""
+    p = sub.add_parser(
+        "poles",
+        help="closed-loop poles at one gain (delays exact, count certified)",
+        description=(
+            "Closed-loop poles in p = s/omega_n, rightmost first, one per conjugate pair, "
+            "with damping ratio and natural frequency. Rational loops: eigenvalues; with a "
+            "delay: pseudospectral collocation refined by Newton, the number of unstable "
+            "poles certified against the Nyquist encirclements. Same loop flags as "
+            "vibstab limit."
+        ),
+    )
+    _args.add_loop_arguments(p)
+    add_gain_arguments(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def to_text(d: dict[str, Any], loop: Loop) -> str:
+    """A readable table of the poles."""
+    physical = loop.plant.is_physical
+    rows = [
+        f"loop        {loop.describe()}",
+        f"gain        {d['gain']:.10g} ({loop.gain_unit})"
+        + (f" = {d['gain_si']:.6g} {loop.si_unit}" if physical else ""),
+        f"stable      {'yes' if d['stable'] else 'no'}",
+        f"certified   {'yes' if d['certified'] else 'NO'} ({d['method']})",
+    ]
+    if d["neutral_abscissa"] is not None:
+        rows.append(f"neutral     roots accumulate at Re p = {d['neutral_abscissa']:.6g}")
+    if d["note"] and not d["certified"]:
+        rows.append(f"note        {d['note']}")
+    head = "    Re p             Im p             damping ratio  frequency"
+    rows.append(head + ("    Re s (1/s)      f (Hz)" if physical else ""))
+    for r in d["poles"][:20]:
+        line = (f"    {r['real']:<16.9g} {r['imag']:<16.9g} {r['damping_ratio']:<14.6g} "
+                f"{r['frequency']:<.9g}")
+        if physical:
+            line += f"    {r['real_per_s']:<15.6g} {r['frequency_hz']:.6g}"
+        rows.append(line)
+    if len(d["poles"]) > 20:
+        rows.append(f"    ... {len(d['poles']) - 20} more (use --json)")
+    return "\n".join(rows)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``vibstab poles``."""
+    from ..dynamics import closed_loop_poles
+    from .cmd_limit import loop_from_args
+
+    loop = loop_from_args(args)
+    lim = stability_limits(loop)
+    gain = gain_from_args(args, loop, lim)
+    d = closed_loop_poles(loop, gain, limits=lim).to_dict()
+    if args.json:
+        print(json.dumps(d, indent=2, allow_nan=False))
+    else:
+        print(to_text(d, loop))
+    return 0
