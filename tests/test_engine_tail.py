@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -9,8 +10,17 @@ import pytest
 
 import vibstab as vs
 from vibstab import _crossings as cx
+from vibstab._factors import Factors
+from vibstab._roots import real_positive_roots
 from vibstab.errors import CannotAssessError
-from vibstab.limits import loop_factors, tail_start
+from vibstab.limits import (
+    crossing_events,
+    find_crossings,
+    limit_events,
+    loop_factors,
+    sweep_winding,
+    tail_start,
+)
 
 # Reference values computed with the engine BEFORE the tail rule (commit e2fbabe, which
 # enumerated every crossing up to max(10 max|root|, 2/tau): 22,647, 10,004 and 11,793
@@ -66,8 +76,6 @@ def test_tail_rule_agrees_with_full_enumeration_on_random_delay_loops() -> None:
         w_top = 3.0 * max(10.0 * float(f.scales().max()), 2.0 / f.tau)
         freqs = cx.low_tail_crossings(f, 1e-4 * float(f.scales().min()))
         freqs += cx.bracketed_crossings(f, 1e-4 * float(f.scales().min()), w_top)
-        from vibstab.limits import crossing_events, limit_events, sweep_winding
-
         _, events, _ = crossing_events(f, freqs)
         intervals, max_gain, _ = sweep_winding(events + limit_events(f), None)
         assert lim.max_gain == pytest.approx(max_gain, rel=1e-12)
@@ -94,3 +102,67 @@ def test_levels() -> None:
     assert cx.levels_crossed(math.pi, 3.5 * math.pi) == [3 * math.pi]  # start excluded
     assert cx.levels_crossed(3.5 * math.pi, math.pi) == [math.pi, 3 * math.pi]
     assert cx.nearest_level(-2.9) == -math.pi
+
+
+def _factors_with_delay(tau: float, feedback: str = "acceleration", zeta: float = 0.05
+                        ) -> Factors:
+    # the engine below the parameter domains: the search must be bounded for any input
+    f = loop_factors(vs.make_loop(feedback, zeta, delay=1.0))  # type: ignore[arg-type]
+    return dataclasses.replace(f, tau=tau)
+
+
+def _engine(f: Factors) -> tuple[float | None, float | None, int]:
+    freqs, checked = find_crossings(f, "bracketing", cx.Budget())
+    crossings, events, _ = crossing_events(f, freqs)
+    _, max_gain, _ = sweep_winding(events + limit_events(f), checked)
+    return max_gain, checked, len(crossings)
+
+
+def test_long_delay_is_computed_or_refused_not_hung() -> None:
+    # issue 10: "acceleration, zeta 0.05, delay 1e4" hung. 10,129 crossings below the
+    # tail; the limit is the first clockwise crossing near resonance, where
+    # |L0| ~ 1/(2 zeta sqrt(1 - zeta^2)) (about 0.0999 as the issue expects)
+    max_gain, checked, n = _engine(_factors_with_delay(1e4))
+    assert checked is None and n > 10000
+    assert max_gain == pytest.approx(2 * 0.05 * math.sqrt(1 - 0.05**2), rel=2e-3)
+    # a delay of 1e8, 1e15 or 1e300 natural periods: more crossings than the budget
+    for tau in (1e8, 1e15, 1e300):
+        with pytest.raises(CannotAssessError, match="crossings"):
+            _engine(_factors_with_delay(tau))
+
+
+def test_vanishing_delay_gives_the_neutral_type_limit() -> None:
+    # tau -> 0 with |L0| -> 1: every gain >= 1 is unstable (neutral type); the tail
+    # crossings lie above Omega = 1e150 and are bounded, not enumerated
+    for tau in (1e-200, 1e-300, 5e-324):
+        max_gain, checked, _ = _engine(_factors_with_delay(tau, zeta=2.0))
+        assert max_gain == pytest.approx(1.0, rel=1e-12)
+    # lightly damped: |L0| falls towards 1 past resonance; the intervals are exact below
+    # gain 1/|L0(1e150)| = 1 (stability_limits reports that as max_gain, crit = inf)
+    max_gain, checked, _ = _engine(_factors_with_delay(1e-300))
+    assert checked == pytest.approx(1.0, rel=1e-12) and max_gain is None
+
+
+def test_degenerate_polynomials_are_refused_clearly() -> None:
+    # issue 10: np.roots raised LinAlgError on underflowed coefficients
+    f = Factors(zeros=np.zeros(3, complex),  # alpha = 1e-320: poles at -1/alpha = -inf
+                poles=np.array([-1e-4 + 1j, -1e-4 - 1j, -math.inf, -math.inf, -5.0, -500.0]),
+                k=2.0 * 5.0 * 500.0, tau=0.0)
+    with pytest.raises(CannotAssessError):
+        cx.polynomial_crossings(f)
+    assert real_positive_roots([-2.0, 0.0, 1.0]) == [pytest.approx(math.sqrt(2.0))]
+    with pytest.raises(CannotAssessError, match="overflow"):
+        real_positive_roots([1.0, math.inf, 1.0])
+    # magnitude crossings at a huge or tiny magnitude: no OverflowError
+    g = loop_factors(vs.make_loop("displacement", 1e-4, delay=0.1))
+    assert g.magnitude_crossings(1e300) == []
+    assert len(g.magnitude_crossings(1e-3)) == 1
+
+
+def test_non_loop_is_a_parameter_error() -> None:
+    from vibstab.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="loop"):
+        vs.stability_limits("velocity")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="method"):
+        vs.stability_limits(vs.make_loop("velocity", 0.05), method="newton")  # type: ignore[arg-type]

@@ -79,7 +79,7 @@ class Budget:
     def __init__(self, intervals: int = tol.MAX_INTERVALS,
                  crossings: int = tol.MAX_CROSSINGS) -> None:
         self.intervals_left = intervals
-        self.crossings_left = crossings
+        self.crossings_left: float = crossings
         self.max_intervals = intervals
         self.max_crossings = crossings
 
@@ -92,9 +92,9 @@ class Budget:
                 f"intervals without finishing (reached Omega = {w:.6g}); the phase "
                 "of this loop varies too fast or too irregularly to be followed")
 
-    def crossing(self, w: float) -> None:
-        """Spend one crossing found at frequency ``w``."""
-        self.crossings_left -= 1
+    def crossing(self, w: float, n: float = 1) -> None:
+        """Spend ``n`` crossings found at (or below) frequency ``w``."""
+        self.crossings_left -= n
         if self.crossings_left < 0:
             raise CannotAssessError(
                 f"cannot assess: more than {self.max_crossings} crossings of the "
@@ -112,6 +112,17 @@ def odd_levels(lo: float, hi: float) -> list[float]:
 
 
 _levels = odd_levels
+
+
+def count_levels(lo: float, hi: float) -> float:
+    """How many odd multiples of pi lie in ``[lo, hi]`` (``inf`` if not finite).
+
+    The count without the list, so that an enclosure spanning 1e11 turns costs nothing.
+    """
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return math.inf
+    return float(max(0, math.floor((hi / _PI - 1.0) / 2.0) - math.ceil((lo / _PI - 1.0) / 2.0)
+                     + 1))
 
 
 def levels_crossed(p1: float, p2: float) -> list[float]:
@@ -214,28 +225,30 @@ def search(
     once), or at the depth bound :data:`MAX_DEPTH` or the floating-point width
     bound, where the end values decide. ``directions`` (if given) receives +1 or -1
     for each root: whether the phase increases through it. ``budget`` bounds the
-    work (see :class:`Budget`).
+    work (see :class:`Budget`; a fresh one if not given, so that every search is
+    bounded).
     """
+    if budget is None:
+        budget = Budget()
     stack = [(w1, w2, _phase1(f, w1), _phase1(f, w2), 0)]
     while stack:
         a, b, pa, pb, depth = stack.pop()
-        if budget is not None:
-            budget.interval(b)
+        budget.interval(b)
         lo, hi = f.phase_range(a, b, pa, pb)
-        levels = odd_levels(lo, hi)
-        if not levels:
+        if count_levels(lo, hi) == 0:
             continue
         rlo, rhi = f.rate_bounds(a, b)
         if (rlo > 0.0 or rhi < 0.0 or depth >= MAX_DEPTH
                 or b - a <= tol.MIN_WIDTH_RTOL * b):
+            if count_levels(min(pa, pb), max(pa, pb)) > budget.crossings_left:
+                budget.crossing(b, math.inf)
             crossed = levels_crossed(pa, pb)
             ends = (f.phase_parts1(a), f.phase_parts1(b)) if crossed else None
             for lev in crossed:
                 root = bracketed_root(f, a, b, lev, ends)
                 if root is None:
                     continue
-                if budget is not None:
-                    budget.crossing(root)
+                budget.crossing(root)
                 out.append(root)
                 if directions is not None:
                     directions.append(1 if pb >= pa else -1)

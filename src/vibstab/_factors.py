@@ -213,7 +213,8 @@ class Factors:
         for a, b, sign in self._all_roots:
             if a != 0.0:
                 x = w - b
-                out -= sign * a / (x * x + a * a)
+                d = x * x + a * a
+                out -= sign * a / d if d > 0.0 else math.copysign(math.inf, sign * a)
         return out
 
     def phase1(self, w: float) -> float:

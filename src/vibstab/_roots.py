@@ -16,11 +16,11 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _tolerances as tol
-from ._types import FloatArray
+from ._types import ArrayLike
 from .errors import CannotAssessError
 
 
-def real_positive_roots(coef: FloatArray | list[float], what: str = "polynomial") -> list[float]:
+def real_positive_roots(coef: ArrayLike, what: str = "polynomial") -> list[float]:
     """Sorted real positive roots of ``sum coef[i] w**i`` (coefficients lowest first).
 
     A root ``r`` is real when ``|Im r| <= REAL_ROOT_RTOL |r|`` (see

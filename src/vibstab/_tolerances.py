@@ -97,3 +97,8 @@ every factor's phase is within 1e-4 rad of its limit at 0, and the interval down
 RATIONAL_GRID_FACTOR = 1e4
 """A rational loop is bracketed up to ``1e4`` times its largest root modulus; beyond,
 the exact phase limit at infinity decides whether any level is left to cross."""
+
+MAX_FREQUENCY = 1e150
+"""No search goes above ``Omega = 1e150``: beyond it ``Omega**2`` overflows in the
+factors' magnitudes and rates. A delay loop whose tail is not settled by then is
+reported exact only below ``gain_checked_up_to``; a rational loop is refused."""

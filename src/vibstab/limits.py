@@ -148,7 +148,13 @@ class StabilityLimits(SIResult, DictResult):
     loop: Loop | None = field(default=None, repr=False, compare=False, metadata=SKIP)
 
     def is_stable(self, gain: float) -> bool:
-        """Whether the closed loop is stable at normalised gain ``gain``."""
+        """Whether the closed loop is stable at normalised gain ``gain``.
+
+        Parameters
+        ----------
+        gain : float
+            Normalised gain (unit :attr:`gain_unit`).
+        """
         return any(lo < gain and (hi is None or gain < hi) for lo, hi in self.stable_gain_intervals)
 
     def encirclements(self, gain: float) -> int | None:
@@ -164,12 +170,21 @@ class StabilityLimits(SIResult, DictResult):
         closed loop is marginal there), or without the loop. For a delay loop
         whose tail search stopped early (every further crossing is clockwise at a
         larger gain) the count above the last listed crossing is a lower bound.
+
+        Parameters
+        ----------
+        gain : float
+            Normalised gain (unit :attr:`gain_unit`).
+
+        Returns
+        -------
+        int or None
         """
         if self.loop is None or gain <= 0.0:
             return None if self.loop is None else 0
         if self.gain_checked_up_to is not None and gain >= self.gain_checked_up_to:
             return None
-        f = _factors(self.loop)
+        f = loop_factors(self.loop)
         m_inf = self.high_frequency_magnitude
         if f.tau > 0.0 and m_inf > 0.0 and gain >= 1.0 / m_inf:
             return None
@@ -206,7 +221,19 @@ class StabilityLimits(SIResult, DictResult):
     def plot(self, ax: Axes | None = None, gain: float | None = None, **kw: Any) -> Axes:
         """Nyquist locus at ``gain`` (default: the max gain) with the crossings marked.
 
-        See :func:`vibstab.plot.nyquist`; needs matplotlib and the loop.
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; a new figure if None.
+        gain : float, optional
+            Normalised gain; the max gain by default (1 if stable for all gains).
+        **kw
+            Passed to :func:`vibstab.plot.nyquist` (``Omega``, ``mirror``, line style).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            Needs matplotlib and the loop.
         """
         from . import plot
 
@@ -231,9 +258,6 @@ def loop_factors(loop: Loop) -> Factors:
             "this loop has non-analytic (measured) blocks: use the measured-data analysis"
         )
     return analytic_factors(loop)
-
-
-_factors = loop_factors  # the old private name, until its last callers move to loop_factors
 
 
 def analytic_factors(loop: Loop) -> Factors:
@@ -275,8 +299,8 @@ def sweep_winding(
     i = 0
     while i < len(items):
         g = items[i][0]
-        j = i
-        total = 0.0
+        j = i + 1
+        total = items[i][1]
         while j < len(items) and items[j][0] <= g * (1.0 + tol.SAME_GAIN_RTOL):
             total += items[j][1]
             j += 1
@@ -415,7 +439,7 @@ def find_crossings(
         freqs += cx.bracketed_crossings(f, w_lo, w_hi, budget)
         return freqs + _rational_tail(f, w_hi, budget), None
     w_star = tail_start(f)
-    w_mid = max(w_lo, min(w_star, max(10.0 * smax, 2.0 / f.tau)))
+    w_mid = max(w_lo, min(w_star, max(10.0 * smax, 2.0 / f.tau), tol.MAX_FREQUENCY))
     freqs += cx.bracketed_crossings(f, w_lo, w_mid, budget)
     tail, checked = delay_tail(f, w_mid, w_star, freqs, budget)
     return freqs + tail, checked
@@ -436,6 +460,9 @@ def crossing_events(
         return [], [], accuracy
     mags = crossing_magnitudes(f, w)
     rates = f.dphase(w)
+    if not np.all(np.isfinite(mags) & np.isfinite(rates)):
+        raise CannotAssessError("cannot assess: |L0| or its phase rate is not finite at a "
+                                "crossing (the loop's scales overflow)")
     accs = crossing_accuracies(f, w, rates)
     crossings: list[Crossing] = []
     events: list[Event] = []
@@ -581,26 +608,32 @@ def delay_tail(
       exact. In the usual case the earlier events end at ``W = 0`` and the first
       tail crossing settles it: only the first crossing of the tail can matter.
 
-    Windows are ``4/tau`` wide past ``w_star`` (about 0.6 crossings each); below it
-    they grow geometrically, so an unbounded tail cannot hold the search.
+    Windows are ``4/tau`` wide past ``w_star`` (about 0.6 crossings each; at most a
+    decade when the delay turns the phase slowly); below it they grow geometrically,
+    so an unbounded tail cannot hold the search. No window goes above
+    :data:`~vibstab._tolerances.MAX_FREQUENCY`.
     """
     out: list[float] = []
     m_inf = f.magnitude_at_infinity()
     width = 4.0 / f.tau
     a = w_from
+    # past w_star |L0| is monotone: it rises iff its limit exceeds its value at w_star
+    rising = (math.isfinite(w_star) and m_inf > 0.0
+              and m_inf > float(np.exp(f.logmag(np.array([w_star]))[0])))
     for _ in range(tol.MAX_TAIL_WINDOWS):
-        if a >= w_star:
-            rising = float(f.dlogmag(np.array([a]))[0]) > 0.0
-            if (rising and m_inf > 0.0) or (out and _unstable_beyond(f, freqs + out, m_inf)):
-                return out, None
-        b = a + max(width, 0.25 * a) if a < w_star else a + width
+        if a >= w_star and (rising or (out and _unstable_beyond(f, freqs + out, m_inf))):
+            return out, None
+        b = a + max(width, 0.25 * a) if a < w_star else a + min(width, 9.0 * a)
         if a < w_star < b:
             b = w_star
-        if not math.isfinite(b) or b <= a:
+        if not b <= tol.MAX_FREQUENCY or b <= a:
             break
         cx.search(f, a, b, out, None, budget)
         a = b
-    bound = max(float(np.exp(f.logmag(np.array([a]))[0])), f.magnitude_bound_above(a))
+    here = float(np.exp(f.logmag(np.array([a]))[0]))
+    falling = a >= w_star and not rising
+    # beyond w_star a falling |L0| is bounded by its value at a; else by the rational bound
+    bound = here if falling else max(here, f.magnitude_bound_above(a))
     return out, 1.0 / bound
 
 
@@ -635,7 +668,10 @@ def _rational_tail(f: Factors, w_hi: float, budget: cx.Budget | None = None) -> 
         pa = float(f.phase(np.array([a]))[0])
         lo, hi = f.phase_range(a, math.inf, pa, ph_inf)
         if not [lev for lev in cx.odd_levels(lo, hi) if abs(lev - ph_inf) > tol.LEVEL_RTOL]:
+            return out
+        if 10.0 * a > tol.MAX_FREQUENCY:
             break
         cx.search(f, a, 10.0 * a, out, None, budget)
         a *= 10.0
-    return out
+    raise CannotAssessError(f"cannot assess: the phase has not settled by Omega = {a:.3g} "
+                            "(the loop's time scales are too far apart)")

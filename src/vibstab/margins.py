@@ -10,7 +10,7 @@ import numpy as np
 
 from . import _validate as v
 from ._results import SKIP, DictResult
-from .limits import StabilityLimits, _factors, stability_limits
+from .limits import StabilityLimits, loop_factors, stability_limits
 from .loop import Loop
 
 if TYPE_CHECKING:
@@ -62,7 +62,17 @@ class Margins(DictResult):
     def plot(self, ax: Axes | None = None, **kw: Any) -> Axes:
         """Nyquist locus near ``-1`` with the gain and phase margins drawn.
 
-        See :func:`vibstab.plot.margins`; needs matplotlib and the loop.
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; a new figure if None.
+        **kw
+            Passed to :func:`vibstab.plot.margins` (``Omega``, line style).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            Needs matplotlib and the loop.
         """
         from . import plot
 
@@ -97,7 +107,7 @@ def margins(loop: Loop, gain: float, limits: StabilityLimits | None = None) -> M
     """
     g = v.in_domain("gain", gain)
     lim = limits if limits is not None else stability_limits(loop)
-    f = _factors(loop)
+    f = loop_factors(loop)
     stable = lim.is_stable(g)
     gm: float | None = None
     lower: float | None = None
