@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from typing import Any
 
 from dash import ALL, MATCH, Dash, Input, Output, State, ctx, html, no_update
@@ -280,6 +281,7 @@ def _register_compute(app: Dash, worker: Worker) -> None:
         Output("gain-slider", "value"), Output("gain", "value"), Output("gain-source", "data"),
         Output("gain-label", "children"), Output("gain-fraction", "children"),
         Output("normalised-fields", "style"), Output("physical-fields", "style"),
+        Output("nyquist-key", "data"),
     ]
 
     @app.callback(
@@ -290,11 +292,12 @@ def _register_compute(app: Dash, worker: Worker) -> None:
         Input({"type": "block-value", "index": ALL}, "value"),
         Input({"type": "block-damping", "index": ALL}, "value"),
         Input("gain-slider", "value"), Input("gain", "value"), Input("load", "data"),
-        State("mode", "value"), State("gain-source", "data"),
+        State("mode", "value"), State("gain-source", "data"), State("nyquist-key", "data"),
     )
     def compute(feedback: Any, zeta: Any, mass: Any, stiffness: Any, damping: Any,
                 kinds: list[Any], values: list[Any], dampings: list[Any], slider: Any,
-                gain_text: Any, load: Any, mode: Any, source: Any) -> tuple[Any, ...]:
+                gain_text: Any, load: Any, mode: Any, source: Any,
+                drawn: Any) -> tuple[Any, ...]:
         physical = mode == "physical"
         kind, gain_value, errors = _gain_choice(physical, slider, gain_text, load, source)
         form = Form(str(feedback or ""), "physical" if physical else "normalised",
@@ -317,7 +320,7 @@ def _register_compute(app: Dash, worker: Worker) -> None:
             empty = fg.empty_figure(msg)
             return (*field_errors, block_errors, msg, "verdict unknown", "", "", "",
                     empty, empty, query, no_update, no_update, source_out, label, "",
-                    *styles)
+                    *styles, None)
         try:
             a: Analysis = worker.run(analyse, valid.loop, valid.gain_kind, valid.gain_value)
         except CannotAssessInTime as exc:
@@ -326,6 +329,9 @@ def _register_compute(app: Dash, worker: Worker) -> None:
         except (ComputationError, VibstabError) as exc:
             return _cannot(field_errors, block_errors, "cannot assess", str(exc), query,
                            source_out, label, styles)
+        except Exception as exc:  # the page says what went wrong; the server keeps serving
+            return _cannot(field_errors, block_errors, "cannot assess", f"internal error: {exc}",
+                           query, source_out, label, styles)
         verdict, cls = _verdict(a)
         lim = a.limits
         max_gain = "unbounded" if lim.max_gain is None else _fmt(lim.max_gain)
@@ -337,10 +343,14 @@ def _register_compute(app: Dash, worker: Worker) -> None:
         gain_out: Any = no_update if "gain.value" in props else f"{shown:.6g}"
         frac_text = (f"{frac:.4g} x the max gain" if lim.max_gain is not None
                      else f"{frac:.4g} (no max gain: the slider sets the gain itself)")
+        # the locus is the loop's alone: when only the gain moved, only -1/g moves
+        key = form_to_query(replace(form, gain_kind="gain_fraction", gain_value=""))
+        gain_only = props.keys() <= {"gain-slider.value", "gain.value"}
+        nyquist = fg.nyquist_patch(a) if gain_only and drawn == key else fg.nyquist_figure(a)
         return (*field_errors, block_errors, verdict, cls, max_gain,
-                f" {lim.gain_unit}", _results_table(a), fg.nyquist_figure(a),
+                f" {lim.gain_unit}", _results_table(a), nyquist,
                 fg.mobility_figure(a), query, slider_out, gain_out, source_out, label,
-                frac_text, *styles)
+                frac_text, *styles, key)
 
 
 def _cannot(field_errors: list[str], block_errors: list[str], verdict: str, why: str,
@@ -349,7 +359,7 @@ def _cannot(field_errors: list[str], block_errors: list[str], verdict: str, why:
     empty = fg.empty_figure(verdict)
     return (*field_errors, block_errors, verdict, "verdict unknown", "?", "",
             html.Div(why, className="note"), empty, empty, query, no_update, no_update,
-            source, label, "", *styles)
+            source, label, "", *styles, None)
 
 
 def _register_exports(app: Dash, worker: Worker) -> None:

@@ -16,11 +16,14 @@ from __future__ import annotations
 
 import functools
 import math
-import multiprocessing as mp
+import socket
+import subprocess
+import sys
 import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from multiprocessing.connection import Connection
 from typing import Any
 
 from .._types import ComplexArray, FloatArray
@@ -65,9 +68,13 @@ class Analysis:
     margins : Margins
         Margins at ``gain``.
     nyquist : NyquistResponse
-        The locus of ``L0`` and the encirclements of ``-1/g``.
+        The locus of ``L0`` and the encirclements of ``-1/g``, on a grid of the loop
+        alone (resolving its crossings), so that a gain change moves only ``-1/g``.
+    frequency : numpy.ndarray
+        Normalised frequencies ``Omega`` of the mobility: the library's grid at
+        ``gain``, which also resolves the closed-loop peaks.
     mobility : numpy.ndarray
-        The closed-loop mobility at ``gain`` (Eq. 1) at ``nyquist.frequencies``.
+        The closed-loop mobility at ``gain`` (Eq. 1) at ``frequency``.
     plant_mobility : numpy.ndarray
         The uncontrolled plant's mobility (Eq. 2) at the same frequencies.
     seconds : float
@@ -80,6 +87,7 @@ class Analysis:
     reference_gain: float
     margins: Margins
     nyquist: NyquistResponse
+    frequency: FloatArray
     mobility: ComplexArray
     plant_mobility: ComplexArray
     seconds: float
@@ -89,15 +97,15 @@ class Analysis:
         """``gain / reference_gain``."""
         return self.gain / self.reference_gain
 
-    @property
-    def frequency(self) -> FloatArray:
-        """Normalised frequencies ``Omega`` of the curves."""
-        return self.nyquist.frequencies
-
 
 @functools.lru_cache(maxsize=64)
 def _limits(loop: Loop) -> StabilityLimits:
     return stability_limits(loop)
+
+
+@functools.lru_cache(maxsize=64)
+def _locus_grid(loop: Loop) -> FloatArray:
+    return frequency_grid(loop, (), n=GRID_POINTS, limits=_limits(loop))
 
 
 def reference_gain(limits: StabilityLimits) -> float:
@@ -142,29 +150,12 @@ def analyse(loop: Loop, gain_kind: GainKind, gain_value: float) -> Analysis:
         gain=gain,
         reference_gain=ref,
         margins=margins(loop, gain, lim),
-        nyquist=nyquist_response(loop, gain, W, limits=lim),
+        nyquist=nyquist_response(loop, gain, _locus_grid(loop), limits=lim),
+        frequency=W,
         mobility=loop.closed_loop_mobility(W, gain),
         plant_mobility=loop.plant.mobility(W),
         seconds=time.perf_counter() - t0,
     )
-
-
-def _serve(conn: Any) -> None:  # pragma: no cover - runs in the worker process
-    """The worker's loop: run each (function, arguments) received, send back the result."""
-    conn.send(("ready", None))  # the library is imported: this module needs it
-    while True:
-        try:
-            fn, args = conn.recv()
-        except (EOFError, OSError):
-            return
-        try:
-            out: tuple[str, Any] = ("ok", fn(*args))
-        except Exception as exc:  # every failure goes back as a message
-            out = ("error", f"{exc}")
-        try:
-            conn.send(out)
-        except (EOFError, OSError):
-            return
 
 
 class Worker:
@@ -194,9 +185,8 @@ class Worker:
         if not (math.isfinite(timeout_s) and timeout_s > 0.0):
             raise ValueError(f"timeout_s must be a finite number > 0 (got {timeout_s!r})")
         self.timeout_s = timeout_s
-        self._ctx = mp.get_context("spawn")
         self._lock = threading.Lock()
-        self._proc: Any = None
+        self._proc: subprocess.Popen[bytes] | None = None
         self._conn: Any = None
 
     def start(self) -> None:
@@ -205,22 +195,24 @@ class Worker:
             self._ensure()
 
     def _ensure(self) -> None:
-        if self._proc is not None and self._proc.is_alive():
+        if self._proc is not None and self._proc.poll() is None:
             return
-        parent, child = self._ctx.Pipe()
-        proc = self._ctx.Process(target=_serve, args=(child,), daemon=True,
-                                 name="vibstab-app-worker")
-        proc.start()
-        child.close()
-        self._proc, self._conn = proc, parent
-        if not parent.poll(STARTUP_TIMEOUT_S) or parent.recv()[0] != "ready":
+        self._kill()
+        mine, theirs = socket.socketpair()
+        with mine, theirs:
+            fd = theirs.fileno()
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "vibstab.app._worker", str(fd)], pass_fds=(fd,),
+                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
+            self._proc, self._conn = proc, Connection(mine.detach())
+        if not self._conn.poll(STARTUP_TIMEOUT_S) or self._conn.recv()[0] != "ready":
             self._kill()
             raise ComputationError("the worker process did not start")
 
     def _kill(self) -> None:
         if self._proc is not None:
             self._proc.kill()
-            self._proc.join(5.0)
+            self._proc.wait(10.0)
         if self._conn is not None:
             self._conn.close()
         self._proc = self._conn = None
@@ -246,7 +238,7 @@ class Worker:
                 self._kill()
                 raise CannotAssessInTime(f"cannot assess in time ({self.timeout_s:g} s)")
             status, value = self._conn.recv()
-        except (EOFError, OSError, BrokenPipeError) as exc:
+        except (EOFError, OSError) as exc:
             self._kill()
             raise ComputationError(f"the worker process stopped ({exc})") from None
         finally:

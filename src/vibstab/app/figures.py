@@ -17,6 +17,7 @@ import base64
 from typing import Any
 
 import numpy as np
+from dash import Patch
 
 from .._types import ArrayLike
 from .compute import Analysis
@@ -81,10 +82,7 @@ def nyquist_figure(a: Analysis) -> Figure:
                      "x": [point], "y": [0.0], "legendgroup": "g",
                      "marker": {"color": _RED, "size": 11, "symbol": "x"},
                      "hovertemplate": "-1/g = %{x:.8g}<extra></extra>", **ax})
-    # the zoom shows -1/g and the nearest crossing (their distance is the gain margin's)
-    near = [abs(c.real - point) for c in r.crossings]
-    half = max(0.25 * abs(point), min(1.3 * min(near), 2.0 * abs(point))) if near else (
-        0.5 * abs(point))
+    half = _zoom(a)
     layout = {
         **_LAYOUT,
         "xaxis": {**_AXIS, "domain": [0.0, 0.53], "title": {"text": "Re"}},
@@ -98,6 +96,32 @@ def nyquist_figure(a: Analysis) -> Figure:
         ],
     }
     return {"data": data, "layout": layout}
+
+
+def _zoom(a: Analysis) -> float:
+    """Half-width of the zoom: it shows -1/g and the nearest crossing (the gain margin's)."""
+    point = a.nyquist.critical_point
+    near = [abs(c.real - point) for c in a.nyquist.crossings]
+    if not near:
+        return 0.5 * abs(point)
+    return max(0.25 * abs(point), min(1.3 * min(near), 2.0 * abs(point)))
+
+
+def nyquist_patch(a: Analysis) -> Patch:
+    """The change of :func:`nyquist_figure` when only the gain changed: ``-1/g`` and the zoom.
+
+    The locus is drawn on a grid of the loop alone, so it stays as it is.
+    """
+    point = a.nyquist.critical_point
+    per_axes = 4 if a.nyquist.crossings else 3
+    half = _zoom(a)
+    patch = Patch()
+    for i in (per_axes - 1, 2 * per_axes - 1):
+        patch["data"][i]["x"] = [point]
+        patch["data"][i]["name"] = f"-1/g = {point:.6g}"
+    patch["layout"]["xaxis2"]["range"] = [point - half, point + half]
+    patch["layout"]["yaxis2"]["range"] = [-half, half]
+    return patch
 
 
 def _title(text: str, x: float) -> dict[str, Any]:
@@ -143,4 +167,5 @@ def empty_figure(message: str) -> Figure:
                          "xref": "paper", "yref": "paper", "font": {"size": 14}}]}}
 
 
-__all__ = ["config", "empty_figure", "mobility_figure", "nyquist_figure", "typed"]
+__all__ = ["config", "empty_figure", "mobility_figure", "nyquist_figure", "nyquist_patch",
+           "typed"]

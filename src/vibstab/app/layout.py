@@ -203,6 +203,7 @@ def layout() -> html.Div:
         dcc.Location(id="url", refresh=False),
         dcc.Store(id="load"),
         dcc.Store(id="gain-source"),
+        dcc.Store(id="nyquist-key"),
         dcc.Store(id="query"),
         dcc.Store(id="url-written"),
         *[dcc.Store(id=f"saved-{p}-{f}") for p in PLOTS for f in ("png", "svg")],
