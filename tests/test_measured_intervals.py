@@ -7,6 +7,7 @@ python-control's FRD margins on the closed forms sampled densely.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import warnings
@@ -161,13 +162,9 @@ def test_noise_free_widths_shrink_with_density() -> None:
         meas, true, _ = acceleration_rig(n)
         lo, hi = measured_limits(meas).max_gain_interval
         widths.append((hi - lo) / vs.stability_limits(true).max_gain)
-    assert all(a > b for a, b in itertools_pairwise(widths))
+    assert all(a > b for a, b in itertools.pairwise(widths))
     # at 20 points per decade the interval is within 0.2 % of the truth
     assert widths[2] < 2e-3
-
-
-def itertools_pairwise(xs: list[float]) -> list[tuple[float, float]]:
-    return list(zip(xs[:-1], xs[1:], strict=True))
 
 
 def test_stated_noise_widens_the_interval() -> None:

@@ -4,9 +4,11 @@
   into a :class:`Rig`; :meth:`Rig.loop` gives the core :class:`vibstab.Loop`.
 * :func:`read_response` reads a measured frequency response (CSV) with row-numbered
   errors; :class:`Measured` puts it in a loop as a non-analytic block.
-* :func:`measured_limits` computes limits from the data inside the measured range and
-  answers "cannot assess" when a crossing may lie outside it; :func:`loop_limits`
-  dispatches between it and the exact :func:`vibstab.stability_limits`.
+* :func:`measured_limits` computes limits from the data inside the measured range, with
+  intervals and the assumption beyond the range stated, and answers "cannot assess" when
+  a crossing may lie outside it; :func:`loop_limits` dispatches between it and the exact
+  :func:`vibstab.stability_limits`; :func:`measured_margins` gives gain, phase and delay
+  margins with intervals.
 * :func:`fit_response` fits high-pass, low-pass, band-pass, second-order and delay
   models with standard errors.
 * :func:`analyse` gives the max gain in SI units, the gain for a required margin and
@@ -29,6 +31,7 @@ from .errors import ResponseFileError, RigFileError
 from .fit import FitParameter, FitResult, fit_response, model_response, parse_model
 from .measured import Measured
 from .measured_limits import MeasuredLimits, loop_limits, measured_limits
+from .measured_margins import MeasuredMargins, measured_margins
 from .rigfile import ChainElement, Mount, Rig, data_dir, default_rig_path, load_rig, parse_rig
 
 __all__ = [
@@ -40,6 +43,7 @@ __all__ = [
     "FrequencyResponse",
     "Measured",
     "MeasuredLimits",
+    "MeasuredMargins",
     "Mount",
     "OpenLoopComparison",
     "ResponseFileError",
@@ -56,6 +60,7 @@ __all__ = [
     "load_rig",
     "loop_limits",
     "measured_limits",
+    "measured_margins",
     "model_response",
     "parse_model",
     "parse_rig",
