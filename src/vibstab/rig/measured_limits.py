@@ -362,19 +362,8 @@ def measured_limits(
     >>> bool(lo <= 4.61515 <= hi), round(hi - lo, 4)
     (True, 0.0019)
     """
-    measured: list[Measured] = []
-    analytic: list[Block] = []
-    for b in loop.chain:
-        if b.is_analytic:
-            analytic.append(b)
-        elif isinstance(b, Measured):
-            measured.append(b)
-        else:
-            raise ModelError(f"unsupported non-analytic block {b.label()}")
-    if not measured:
-        raise ModelError("the loop has no measured block: use vibstab.stability_limits")
-    a_loop = Loop(loop.plant, loop.feedback, tuple(analytic))
-    f = _analytic_factors(a_loop)
+    analytic, measured = split_chain(loop)
+    f = _analytic_factors(Loop(loop.plant, loop.feedback, analytic))
     lo = max(m.omega_min for m in measured)
     hi = min(m.omega_max for m in measured)
     if not lo < hi:
@@ -391,39 +380,12 @@ def measured_limits(
           "points_per_decade": points_per_decade}
     ass = mb.assess(f, terms, measured, lo, hi, found, **kw)  # type: ignore[arg-type]
     b_low, b_high, cap = ass.bound_below, ass.bound_above, ass.cap
-    bound = max(b_low, b_high)
     open_intervals, max_gain, crit = sweep_winding(events, cap)
     if max_gain is not None:
         ass = mb.assess(f, terms, measured, lo, hi, found, max_gain=max_gain,
                         **kw)  # type: ignore[arg-type]
     intervals = tuple((a, cap if b is None else b) for a, b in open_intervals)
-    fn = loop.plant.natural_frequency_hz if loop.plant.is_physical else None
-
-    def where(w: float) -> str:
-        return f"{w * fn:.4g} Hz" if fn is not None else f"Omega = {w:.4g}"
-
-    def gain(g: float) -> str:
-        text = f"{g:.4g} {loop.gain_unit}"
-        if fn is not None:
-            text += f" ({loop.gain_to_si(g):.4g} {loop.si_unit})"
-        return text
-
-    if max_gain is not None:
-        reason = (f"the crossing at {where(crit or 0.0)} inside the measured range sets the "
-                  f"max gain; outside the range ({where(lo)} to {where(hi)}) |L0| <= "
-                  f"{b_low:.3g} below and {b_high:.3g} above, so no crossing there can act "
-                  f"below gain {gain(cap)}")
-    elif cap == 0.0:
-        reason = ("cannot assess: no bound of the measured blocks' magnitude beyond the "
-                  f"measured range ({where(lo)} to {where(hi)}) is stated, and strict mode "
-                  "proves nothing without one; state max_magnitude_below/above")
-    else:
-        side = "below" if b_low >= b_high else "above"
-        edge = lo if side == "below" else hi
-        reason = (f"cannot assess: the loop is stable for every gain below {gain(cap)}, "
-                  f"but {side} the measured range (beyond {where(edge)}) "
-                  f"|L0| may reach {bound:.3g}, so a crossing there may limit the gain; "
-                  "measure over a wider range")
+    reason = _reason(loop, max_gain, crit, (lo, hi), (b_low, b_high), cap)
     return MeasuredLimits(
         feedback=loop.feedback,
         gain_unit=loop.gain_unit,
@@ -445,6 +407,61 @@ def measured_limits(
         assumption=ass.assumption,
         warnings=ass.warnings,
     )
+
+
+def split_chain(loop: Loop) -> tuple[tuple[Block, ...], list[Measured]]:
+    """The analytic blocks and the measured blocks of ``loop``'s chain.
+
+    Raises
+    ------
+    ModelError
+        If a block is neither analytic nor :class:`Measured`, or none is measured.
+    """
+    measured: list[Measured] = []
+    analytic: list[Block] = []
+    for b in loop.chain:
+        if b.is_analytic:
+            analytic.append(b)
+        elif isinstance(b, Measured):
+            measured.append(b)
+        else:
+            raise ModelError(f"unsupported non-analytic block {b.label()}")
+    if not measured:
+        raise ModelError("the loop has no measured block: use vibstab.stability_limits")
+    return tuple(analytic), measured
+
+
+def _reason(loop: Loop, max_gain: float | None, crit: float | None,
+            band: tuple[float, float], bounds: tuple[float, float], cap: float) -> str:
+    """Why the measured limits are what they are, in words (Hz and SI when physical)."""
+    fn = loop.plant.natural_frequency_hz if loop.plant.is_physical else None
+    lo, hi = band
+    b_low, b_high = bounds
+
+    def where(w: float) -> str:
+        return f"{w * fn:.4g} Hz" if fn is not None else f"Omega = {w:.4g}"
+
+    def gain(g: float) -> str:
+        text = f"{g:.4g} {loop.gain_unit}"
+        if fn is not None:
+            text += f" ({loop.gain_to_si(g):.4g} {loop.si_unit})"
+        return text
+
+    if max_gain is not None:
+        return (f"the crossing at {where(crit or 0.0)} inside the measured range sets the "
+                f"max gain; outside the range ({where(lo)} to {where(hi)}) |L0| <= "
+                f"{b_low:.3g} below and {b_high:.3g} above, so no crossing there can act "
+                f"below gain {gain(cap)}")
+    if cap == 0.0:
+        return ("cannot assess: no bound of the measured blocks' magnitude beyond the "
+                f"measured range ({where(lo)} to {where(hi)}) is stated, and strict mode "
+                "proves nothing without one; state max_magnitude_below/above")
+    side = "below" if b_low >= b_high else "above"
+    edge = lo if side == "below" else hi
+    return (f"cannot assess: the loop is stable for every gain below {gain(cap)}, "
+            f"but {side} the measured range (beyond {where(edge)}) "
+            f"|L0| may reach {max(bounds):.3g}, so a crossing there may limit the gain; "
+            "measure over a wider range")
 
 
 def loop_limits(loop: Loop, **kw: object) -> StabilityLimits | MeasuredLimits:
