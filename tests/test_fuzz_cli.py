@@ -384,11 +384,15 @@ def test_issue10_margins_tiny_gain_is_a_domain_error(loop: tuple, gain: float) -
 
 def test_issue10_zeta_1e308_linalg_error() -> None:
     _fails([*LIMIT, "velocity", "--zeta", "1e308", "--highpass", "2", "--alpha", "10"],
-           "--zeta must be a number in [1e-06, 1000]")
+           "--zeta must be a number in [1e-09, 1000]")
 
 
 def test_issue10_missing_extra_names_it(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(sys.modules, "xarray", None)  # import xarray -> ModuleNotFoundError
+    from vibstab.cli import _extra_of_module
+
+    for module, extra in _extra_of_module().items():  # import X -> ModuleNotFoundError
+        if extra == "map":
+            monkeypatch.setitem(sys.modules, module, None)
     line = _fails(["map", "--feedback", "velocity", "--zeta", "0.1", "--out", "m.nc"],
                   "[map] extra", 'pip install "vibstab[map]"')
     assert line.startswith("vibstab map: error:")

@@ -107,9 +107,10 @@ def _extra_of_module() -> dict[str, str]:
     from importlib import metadata
 
     try:
-        reqs = metadata.metadata("vibstab").get_all("Requires-Dist") or []
+        reqs = list(metadata.metadata("vibstab").get_all("Requires-Dist") or [])
     except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
-        return {}
+        reqs = []
+    reqs += _source_tree_requirements()
     found: list[tuple[str, str]] = []
     for req in reqs:
         m = re.match(r"\s*([A-Za-z0-9_.\-]+)[^;]*;\s*extra\s*==\s*['\"]([^'\"]+)", req)
@@ -125,6 +126,26 @@ def _extra_of_module() -> dict[str, str]:
     for name, extra in found:
         out.setdefault(name, extra)
     return out
+
+
+def _source_tree_requirements() -> list[str]:
+    """The extras of ``pyproject.toml`` as ``Requires-Dist`` lines, in a source tree.
+
+    An editable install's metadata lags behind an extra added since it was installed.
+    """
+    import tomllib
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[3] / "pyproject.toml"
+    try:
+        project = tomllib.loads(path.read_text(encoding="utf-8")).get("project", {})
+    except (OSError, ValueError):
+        return []
+    if project.get("name") != "vibstab":
+        return []
+    extras = project.get("optional-dependencies", {})
+    return [f'{req}; extra == "{extra}"' for extra, reqs in extras.items() for req in reqs
+            if isinstance(req, str) and not req.startswith("vibstab")]
 
 
 def missing_extra_message(exc: ModuleNotFoundError) -> str | None:
