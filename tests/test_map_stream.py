@@ -81,7 +81,7 @@ def _run(argv, capsys):
         (["--out", "{tmp}/m.nc", "--plot", "{tmp}/p.txt", "--zeta", "0.01:0.1:3"], ".png"),
         (["--out", "{tmp}/m.nc", "--lowpass", "10:100:3", "--error-plot", "{tmp}/e.png"],
          "tables cover"),
-        (["--out", "{tmp}/m.nc", "--zeta", "1e-9:1e-3:4"], "[1e-06, 1000]"),
+        (["--out", "{tmp}/m.nc", "--zeta", "1e-11:1e-3:4"], "[1e-09, 1000]"),
         (["--out", "{tmp}/m.nc", "--chunk", "0"], "--chunk"),
     ],
 )

@@ -64,9 +64,9 @@ def test_zeta_not_positive_is_rejected_saying_why(bad, why):
     assert "Nyquist" in msg and why in msg
 
 
-@pytest.mark.parametrize("bad", [math.inf, math.nan, 1e30, 1e-9])
+@pytest.mark.parametrize("bad", [math.inf, math.nan, 1e30, 1e-10])
 def test_zeta_outside_its_domain_names_the_range(bad):
-    with pytest.raises(vs.ParameterError, match=r"zeta must be a number in \[1e-06, 1000\]"):
+    with pytest.raises(vs.ParameterError, match=r"zeta must be a number in \[1e-09, 1000\]"):
         vs.Plant(bad)
 
 

@@ -27,7 +27,7 @@ Examples
 >>> in_domain("zeta", 1e30, name="--zeta")
 Traceback (most recent call last):
 ...
-vibstab.errors.ParameterError: --zeta must be a number in [1e-06, 1000] (got 1e+30)
+vibstab.errors.ParameterError: --zeta must be a number in [1e-09, 1000] (got 1e+30)
 """
 
 from __future__ import annotations
@@ -86,7 +86,7 @@ class Domain:
 
 
 DOMAINS: dict[str, Domain] = {
-    "zeta": Domain(1e-6, 1e3, meaning="damping ratio c / c_crit",
+    "zeta": Domain(1e-9, 1e3, meaning="damping ratio c / c_crit",
                    why_zero="zeta must be > 0: with zeta = 0 the open loop has poles on the "
                             "imaginary axis and the Nyquist argument does not apply",
                    why_negative="zeta must be > 0: with zeta < 0 the open loop is unstable "

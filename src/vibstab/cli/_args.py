@@ -1,7 +1,7 @@
 """Parsing helpers shared by the subcommands: numbers and lists with clear errors.
 
 Values are checked as the user typed them, so that a message quotes the text of
-the option (``--zeta must be a number in [1e-06, 1000] (got '-0.05')``).
+the option (``--zeta must be a number in [1e-09, 1000] (got '-0.05')``).
 """
 
 from __future__ import annotations
