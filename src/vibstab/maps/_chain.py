@@ -29,13 +29,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._results import DictResult
-from .._types import GAIN_UNITS, QUANTITIES, FloatArray, Quantity
+from .._types import BASE_GAIN, BASE_ZEROS, GAIN_UNITS, QUANTITIES, FloatArray, Quantity
 from ..errors import ParameterError
 
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
-BASE_ZEROS = {"acceleration": 2, "velocity": 1, "displacement": 0}
-BASE_GAIN = {"acceleration": 1.0, "velocity": 2.0, "displacement": 1.0}
 
 
 @dataclass(frozen=True)

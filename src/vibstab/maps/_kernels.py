@@ -40,12 +40,13 @@ import math
 import numpy as np
 from numba import njit  # type: ignore[import-untyped,unused-ignore]
 
+from .._tolerances import EPS
 from .._types import FloatArray
 from ._solve import CERTIFY_RAD, ROOT_RADIUS
 
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
-_EPS = float(np.finfo(float).eps)
+_EPS = EPS  # the engine's machine epsilon (vibstab._tolerances)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]

@@ -24,11 +24,12 @@ import math
 
 import numpy as np
 
+from .._tolerances import EPS
 from .._types import FloatArray
 from ._chain import ChainStructure, Params, dphase, phase
 
 _HALF_PI = 0.5 * math.pi
-_EPS = float(np.finfo(float).eps)
+_EPS = EPS  # the engine's machine epsilon (vibstab._tolerances)
 CERTIFY_RAD = 1e-12
 """A root is accepted when ``|phi(w) - level|`` is below this many radians."""
 
