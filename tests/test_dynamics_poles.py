@@ -238,3 +238,23 @@ def test_realisation_matches_l0():
     W = np.array([0.01, 0.3, 1.0, 2.5, 100.0])
     H = np.array([r.C @ np.linalg.solve(1j * w * np.eye(r.order) - r.A, r.B) + r.D for w in W])
     np.testing.assert_allclose(H, loop.l0(W), rtol=1e-12)
+
+
+@pytest.mark.parametrize("loop", [
+    vs.make_loop("velocity", 0.09, delay=0.054),
+    vs.make_loop("acceleration", 0.01, lowpass=(44.0,), delay=0.11),
+    vs.make_loop("velocity", 0.01, highpass=1, alpha=100.0, lowpass=(20.0,), delay=0.1),
+], ids=lambda lp: lp.describe())
+def test_many_unstable_poles_counted_beyond_the_engines_list(loop):
+    # far above the max gain the engine stops listing crossings; the count is
+    # completed from the phase, and checked here on a dense grid: every crossing of
+    # the ray (-inf, -1/g) adds two unstable poles (all are clockwise out there)
+    lim = vs.stability_limits(loop)
+    g = 10 * lim.max_gain
+    r = vs.closed_loop_poles(loop, g, limits=lim)
+    w = np.linspace(1e-3, 2000.0, 2_000_001)
+    L = loop.l0(w)
+    s = np.sign(L.imag)
+    hits = np.flatnonzero((s[:-1] != s[1:]) & (L.real[:-1] < -1.0 / g))
+    assert r.certified
+    assert r.unstable_count == r.encirclement_count == 2 * hits.size >= 4

@@ -18,7 +18,7 @@ from ..errors import ModelError
 from ..loop import Loop
 from ._realise import CharFunction, Realisation, realise
 
-MAX_NODES = 160
+MAX_NODES = 800
 """The largest Chebyshev collocation grid (nodes on ``[-h, 0]``)."""
 
 
@@ -76,18 +76,33 @@ def chebyshev(n: int) -> tuple[FloatArray, FloatArray]:
     return x, D
 
 
-def nodes_for(r: Realisation, loop: Loop) -> int:
+def unstable_reach(loop: Loop, gain: float) -> float:
+    """The highest frequency where ``|g L0(j Omega)| = 1`` (0 if nowhere).
+
+    Right-half-plane roots need ``|g L0 e^{-hp}| = 1`` with ``|e^{-hp}| <= 1``; they
+    lie near the imaginary axis below this frequency (the crossings of the
+    negative real axis with ``|L0| > 1/g`` are where they cross into it).
+    """
+    from ..limits import loop_factors
+
+    w = loop_factors(loop).magnitude_crossings(1.0 / gain)
+    return float(w[-1]) if w else 0.0
+
+
+def nodes_for(r: Realisation, loop: Loop, gain: float) -> int:
     """Collocation nodes that resolve the roots with ``|p| h`` up to ``3 pi`` and beyond.
 
     The first roots brought by the delay have ``Im p`` near ``pi / h`` to ``3 pi / h``;
-    the open-loop poles and zeros of moderate size are resolved as well, up to
+    the open-loop poles and zeros of moderate size, and every frequency where
+    ``|g L0| >= 1`` (where unstable roots can be), are resolved as well, up to
     :data:`MAX_NODES`.
     """
     z, p, _ = loop.zpk()
     sizes = np.abs(np.concatenate([z, p]))
     sizes = sizes[sizes * r.h < 40.0]
     reach = max(6.0 * math.pi, float(sizes.max() * r.h) if sizes.size else 0.0)
-    return int(min(MAX_NODES, max(16, math.ceil(1.5 * reach) + 12)))
+    n = max(16, math.ceil(1.5 * reach) + 12, math.ceil(2.5 * r.h * unstable_reach(loop, gain)) + 16)
+    return int(min(MAX_NODES, n))
 
 
 def generator_matrix(r: Realisation, gain: float, n: int) -> FloatArray:
@@ -118,7 +133,7 @@ def delay_roots(
     function. The roots with ``|p| <= radius`` are resolved by the collocation grid.
     """
     r = realise(loop) if r is None else r
-    n = nodes_for(r, loop) if nodes is None else int(nodes)
+    n = nodes_for(r, loop, gain) if nodes is None else int(nodes)
     M = generator_matrix(r, gain, n)
     balanced, _ = scipy.linalg.matrix_balance(M)
     ev = np.asarray(np.linalg.eigvals(balanced), dtype=complex)

@@ -202,7 +202,34 @@ def encirclement_count(lim: StabilityLimits, gain: float) -> tuple[float, float]
             events.append((1.0 / m_inf, float(_endpoint_direction(loop, hi))))
     below = -sum(d for g, d in events if g < gain * (1.0 - 1e-9))
     above = -sum(d for g, d in events if g <= gain * (1.0 + 1e-9))
-    return below, above
+    extra = _unlisted_tail_crossings(lim, gain) if loop.tau > 0.0 else 0
+    return below + 2 * extra, above + 2 * extra
+
+
+def _unlisted_tail_crossings(lim: StabilityLimits, gain: float) -> int:
+    """Crossings beyond the engine's last listed one with ``|L0| > 1/gain``.
+
+    With a delay the engine stops listing crossings once every larger gain is
+    unstable: beyond its stopping point ``|L0|`` is monotone and every crossing is
+    clockwise, and between the last listed crossing and that point there is none.
+    So the crossings beyond the last listed one with ``|L0| > 1/g`` are the odd
+    multiples of pi that the unwrapped phase passes between that crossing and the
+    last frequency where ``|L0| = 1/g``.
+    """
+    from ..limits import loop_factors
+
+    if not lim.crossings or lim.loop is None:
+        return 0
+    f = loop_factors(lim.loop)
+    w_last = max(c.frequency for c in lim.crossings)
+    roots = f.magnitude_crossings(1.0 / gain)
+    if not roots or roots[-1] <= w_last:
+        return 0
+    ph_last = float(f.phase(np.array([w_last]))[0])
+    ph_g = float(f.phase(np.array([roots[-1]]))[0])
+    k_last = round((ph_last / math.pi - 1.0) / 2.0)
+    k_min = math.floor((ph_g / math.pi - 1.0) / 2.0) + 1
+    return max(0, k_last - k_min)
 
 
 def closed_loop_poles(
