@@ -9,16 +9,17 @@ the blocks, :func:`~vibstab.make_loop`, :func:`~vibstab.make_physical_loop`,
 :func:`~vibstab.margins`) raise a ParameterError naming the parameter, the value and
 the range, so every entry point (Python, the CLI, rig files) refuses the same values.
 
-The evidence (``docs/notes/issue-10.md`` has the script and its output): at
-``zeta = 1e-9`` the critical closed-loop pole lies closer to the imaginary axis than
-double precision resolves, so the pole oracle can no longer confirm the limit, while
-``1e-7`` to ``1e6`` agree; at ``alpha`` or ``beta`` of 1e-10 or 1e12 the oracle
-disagrees with the limit just inside its edge, while 1e-8 (alpha), 1e-6 (beta) to 1e10
-agree everywhere; up to 30 identical filters, and chains of 60 blocks, agree; delays
-of ``tau = 1e-9`` to ``100`` give limits in under 2 s for ideal instruments, while
-``tau = 1e3`` takes 6 s or more (the number of crossings below the tail bound grows
-like ``tau`` times the bandwidth);
-the search's own work bound, not the domain, decides how long a delayed loop may take.
+The evidence (``benchmarks/domain_edges.py``; ``docs/notes/issue-10.md`` has the
+figures): ``zeta`` from 1e-7 to 1e6 agrees with the double-precision pole oracle at
+every edge probed, and at ``zeta = 1e-9`` the critical pole is closer to the imaginary
+axis than that oracle resolves (the existing oracle and table tests run the engine
+down to 1e-9, hence the lower bound); ``alpha`` from 1e-8 and ``beta`` from 1e-6 up to
+1e10 agree, and where the double oracle disagrees (``alpha = 1e8`` at ``zeta = 1e-6``,
+1e12, ``beta = 1e-8``) an mpmath oracle at 60 digits sides with the engine; up to 30
+identical filters, and chains of 60 blocks, agree; delays of ``tau = 1e-9`` to ``100``
+give limits in seconds, while past ``tau = 100`` the number of crossings below the
+tail bound grows like ``tau`` times the bandwidth. The searches' own work bounds, not
+the domains, decide how long a loop inside them may take.
 
 Examples
 --------
