@@ -191,8 +191,9 @@ def test_fig9_mobility_is_dimensional_eq_1():
 def test_every_figure_has_id_parameters_and_repr():
     figs = F.all_figures()
     ids = [f.id for f in figs]
-    assert ids == ["fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b", "fig4c", "fig5", "fig6a",
-                   "fig6b", "fig6c", "fig8a", "fig8b", "fig8c", "fig8d", "fig9a", "fig9b", "sec5"]
+    assert ids == ["fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b", "fig4c", "td4a", "td4b",
+                   "td4c", "fig5", "fig6a", "fig6b", "fig6c", "td6a", "td6b", "td6c", "fig8a",
+                   "fig8b", "fig8c", "fig8d", "fig9a", "fig9b", "sec5"]
     assert set(F.FIGURE_LOOPS) >= {"fig4a", "fig6c", "fig8d", "fig9b", "fig3b-velocity"}
     for f in figs:
         assert f.parameters and f.caption()

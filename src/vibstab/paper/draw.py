@@ -30,6 +30,8 @@ def _curves(panel: Panel, ax: Axes) -> None:
             ax.semilogx(c.x, c.y, c.style, **kw)
         elif panel.kind == "loglog":
             ax.loglog(c.x, c.y, c.style, **kw)
+        elif panel.kind == "semilogy":
+            ax.semilogy(c.x, c.y, c.style, **kw)
         else:
             ax.plot(c.x, c.y, c.style, **kw)
 

@@ -62,7 +62,7 @@ class Panel:
     """
 
     title: str
-    kind: Literal["nyquist", "semilogx", "loglog", "linear"]
+    kind: Literal["nyquist", "semilogx", "semilogy", "loglog", "linear"]
     xlabel: str
     ylabel: str
     curves: tuple[Curve, ...]
@@ -444,23 +444,35 @@ def sec5() -> FigureData:
     )
 
 
+def _td(figure: str) -> FigureData:
+    from .timedomain import td_figure
+
+    return td_figure(figure)
+
+
 FIGURES: dict[str, Callable[[], FigureData]] = {
     "fig2a": fig2a, "fig2b": fig2b, "fig3a": fig3a, "fig3b": fig3b,
     **{f"fig4{c}": partial(fig4_one, c) for c in "abc"},
+    **{f"td4{c}": partial(_td, f"fig4{c}") for c in "abc"},
     "fig5": fig5,
     **{f"fig6{c}": partial(fig6_one, c) for c in "abc"},
+    **{f"td6{c}": partial(_td, f"fig6{c}") for c in "abc"},
     **{f"fig8{c}": partial(fig8_one, c) for c in "abcd"},
     **{f"fig9{c}": partial(fig9_one, c) for c in "ab"},
     "sec5": sec5,
 }
-"""Every figure of the report by id, in the paper's order; each builds only itself."""
+"""Every figure of the report by id, in the paper's order; each builds only itself.
+
+``td4a`` ... ``td6c``: the loops of Figs 4 and 6 in the time domain (impulse responses
+at 99.9 % and 100.1 % of the max gain, root loci; :mod:`vibstab.paper.timedomain`);
+``sec5``: the Section 5 max gains against the assumed corners."""
 
 
 def figure_groups() -> dict[str, tuple[str, ...]]:
     """Ids that stand for several figures: ``fig4`` for ``fig4a, fig4b, fig4c``, ..."""
     groups: dict[str, list[str]] = {}
     for fid in FIGURES:
-        if fid[-1] in "abcd" and fid[:-1].startswith("fig"):
+        if fid[-1] in "abcd" and fid[:-1].startswith(("fig", "td")):
             groups.setdefault(fid[:-1], []).append(fid)
     return {k: tuple(v) for k, v in groups.items()}
 

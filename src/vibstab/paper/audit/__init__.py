@@ -11,7 +11,7 @@ conditions under which the claim is true. One module per section of the paper:
 from __future__ import annotations
 
 from ..tables import TableRow
-from . import section2, section3, section4, section5, section6
+from . import section2, section3, section4, section5, section6, timedomain
 from ._common import COND, FAILS, HOLDS, AuditEntry, Verdict
 
 SECTIONS: tuple[tuple[str, str], ...] = (
@@ -29,7 +29,7 @@ def paper_section(ref: str) -> str:
     if ref.startswith(("Fig. 3b", "Fig. 4", "Table 1", "Table 2", "Section 3")) or ref in (
             "Eq. 5b", "Eq. 6a", "Eq. 6b", "Eq. 8", "Eq. 10"):
         return "section3"
-    if ref.startswith(("Eq. 1", "Table 3", "Fig. 5", "Fig. 6")):
+    if ref.startswith(("Eq. 1", "Table 3", "Fig. 5", "Fig. 6", "Figs 4 and 6")):
         return "section4"
     if ref.startswith(("Fig. 8", "Fig. 9")):
         return "section5"
@@ -45,7 +45,7 @@ def audit(rows: list[TableRow]) -> list[AuditEntry]:
         In the paper's order.
     """
     return [*section2.claims(), *section3.claims(rows), *section4.claims(rows),
-            *section5.claims(), *section6.claims()]
+            *timedomain.claims(), *section5.claims(), *section6.claims()]
 
 
 REQUIRED_REFS: tuple[str, ...] = (
@@ -53,7 +53,7 @@ REQUIRED_REFS: tuple[str, ...] = (
     "Eq. 13", "Eq. 15",
     "Eq. 16", "Eq. 17", "Eq. 18", "Eq. 19", "Fig. 2a", "Fig. 2b", "Fig. 3a", "Fig. 3b",
     "Fig. 4", "Fig. 4 caption", "Fig. 5", "Fig. 6", "Fig. 8", "Fig. 9", "Section 6",
-    "Conclusions",
+    "Conclusions", "Figs 4 and 6 (time domain)",
 )
 """References that the audit must cover (issue 3)."""
 
