@@ -8,9 +8,10 @@ feedback uniform over acceleration / velocity / displacement, ``zeta`` log-unifo
 low-pass filters with ``beta`` log-uniform on [1, 1e4], ``tau`` log-uniform on
 [1e-3, 100]. Reports the median, 99th percentile and worst time, the number over
 0.2 s and over 1 s, the largest crossing count, the loops refused (cannot assess) and
-the slowest configuration. Each loop's time is the best of ``--repeat`` runs (default
-3), so that the load of a shared machine does not pass for the engine's cost. Goal
-(issue 8): worst < 0.2 s.
+the slowest configuration. Each loop's time is the CPU time of this process
+(``time.process_time``), best of ``--repeat`` runs (default 3), so that the load of a
+shared machine does not pass for the engine's cost; the wall-clock median and worst are
+given beside it. Goal (issue 8): worst < 0.2 s.
 """
 
 from __future__ import annotations
@@ -56,6 +57,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     times: list[float] = []
+    walls: list[float] = []
     counts: list[int] = []
     refused = 0
     worst: tuple[float, dict[str, object]] = (0.0, {})
@@ -63,14 +65,16 @@ def main() -> None:
     for cfg in random_loops(args.n, args.seed):
         loop = vs.make_loop(cfg["feedback"], cfg["zeta"], alphas=cfg["alphas"],  # type: ignore[arg-type]
                             lowpass=cfg["lowpass"], delay=cfg["delay"])  # type: ignore[arg-type]
-        dt = float("inf")
+        dt = wall = float("inf")
         for _ in range(max(1, args.repeat)):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             try:
                 n = len(vs.stability_limits(loop).crossings)
             except CannotAssessError:
                 n = -1
-            dt = min(dt, time.perf_counter() - t0)
+            dt = min(dt, time.process_time() - c0)
+            wall = min(wall, time.perf_counter() - t0)
+        walls.append(wall)
         if n < 0:
             refused += 1
         else:
@@ -87,6 +91,8 @@ def main() -> None:
         "median_s": float(np.median(t)),
         "p99_s": float(np.percentile(t, 99)),
         "worst_s": float(t.max()),
+        "wall_median_s": float(np.median(walls)),
+        "wall_worst_s": float(np.max(walls)),
         "over_0.2_s": int(np.count_nonzero(t > 0.2)),
         "over_1_s": int(np.count_nonzero(t > 1.0)),
         "max_crossings": max(counts) if counts else 0,

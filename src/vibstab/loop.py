@@ -12,6 +12,7 @@ times the responses of the chain's blocks, with ``D = 1 - Omega^2 + j 2 zeta Ome
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -19,13 +20,12 @@ from typing import Any
 import numpy as np
 
 from . import _validate as v
+from ._types import BASE_GAIN as _BASE_GAIN
+from ._types import BASE_ZEROS as _BASE_ZEROS
 from ._types import GAIN_UNITS, QUANTITIES, SI_UNITS, ArrayLike, ComplexArray, FloatArray, Quantity
 from .blocks import Block
 from .errors import MissingParameterError, ModelError, ParameterError, UsageError
 from .plant import Plant
-
-_BASE_ZEROS = {"acceleration": 2, "velocity": 1, "displacement": 0}
-_BASE_GAIN = {"acceleration": 1.0, "velocity": 2.0, "displacement": 1.0}
 
 
 @dataclass(frozen=True)
@@ -191,24 +191,125 @@ class Loop:
         """Convert a normalised frequency to Hz; needs a physical plant."""
         return Omega * self.plant.natural_frequency_hz
 
-    def to_control(self) -> Any:
-        """The rational part of ``L0`` as a python-control ``TransferFunction`` in ``p``.
+    def rational_tf(self, pade_order: int | None = None) -> tuple[FloatArray, FloatArray]:
+        """Numerator and denominator of ``L0`` as a rational function of ``p``.
 
-        A delay, if any, is not included (use ``control.pade`` for an approximant).
-        Needs the optional ``control`` extra.
+        A delay is included only as its Pade approximant of order ``pade_order``; a
+        loop with a delay and no ``pade_order`` is refused rather than silently
+        returned without its delay.
+
+        Raises
+        ------
+        ModelError
+            If the loop has measured blocks, or a delay and no ``pade_order``.
+        ParameterError
+            If ``pade_order`` is not an integer from 1 to 20.
         """
+        if not self.is_analytic:
+            raise ModelError("a loop with measured blocks has no transfer function")
+        num, den = self.tf()
+        if self.tau == 0.0:
+            return num, den
+        if pade_order is None:
+            raise ModelError(
+                f"this loop has a delay (tau = {self.tau:g}), which no rational transfer "
+                "function represents; pass pade_order=N for an order-N Pade approximant")
+        pn, pd = pade_delay(2.0 * np.pi * self.tau, pade_order)
+        num = np.asarray(np.polymul(num, pn), dtype=float)
+        return num, np.asarray(np.polymul(den, pd), dtype=float)
+
+    def to_control(self, pade_order: int | None = None) -> Any:
+        """``L0`` as a python-control ``TransferFunction`` in ``p``.
+
+        Parameters
+        ----------
+        pade_order : int, optional
+            Needed for a loop with a delay: the order of its Pade approximant
+            (:func:`pade_delay`, the same as ``control.pade``). Without it such a loop
+            raises :class:`~vibstab.errors.ModelError`.
+
+        Notes
+        -----
+        Needs the optional ``control`` extra.
+
+        Examples
+        --------
+        >>> from vibstab import make_loop
+        >>> make_loop("velocity", 0.05, delay=0.1).to_control(pade_order=4).poles().size
+        6
+        """
+        num, den = self.rational_tf(pade_order)
         try:
             import control
         except ImportError as exc:  # pragma: no cover - optional dependency
             msg = "to_control needs python-control: pip install vibstab[control]"
             raise ImportError(msg) from exc
-        num, den = self.tf()
         return control.tf(num, den)
+
+    def to_lti(self, pade_order: int | None = None) -> Any:
+        """``L0`` as a ``scipy.signal.TransferFunction`` (continuous time, in ``p``).
+
+        ``pade_order`` as for :meth:`to_control`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from vibstab import make_loop
+        >>> loop = make_loop("velocity", 0.05, highpass=1, alpha=10.0)
+        >>> _, h = loop.to_lti().freqresp([0.5])
+        >>> bool(np.isclose(h[0], loop.l0(0.5)[()]))
+        True
+        """
+        from scipy import signal
+
+        return signal.TransferFunction(*self.rational_tf(pade_order))
 
     def describe(self) -> str:
         """One line describing the loop."""
         blocks = ", ".join(b.label() for b in self.chain) or "ideal instrumentation"
         return f"{self.feedback} feedback, zeta={self.plant.zeta:g}; {blocks}"
+
+
+def pade_delay(T: float, order: int) -> tuple[FloatArray, FloatArray]:
+    """Order-``order`` Pade approximant of ``exp(-s T)``: numerator, denominator.
+
+    Parameters
+    ----------
+    T : float
+        The delay (here ``2 pi tau`` in the normalised variable ``p``), >= 0.
+    order : int
+        From 1 to 20.
+
+    Returns
+    -------
+    num, den : numpy.ndarray
+        Coefficients, highest power first, ``den[0] = 1`` (as ``control.pade``).
+
+    Notes
+    -----
+    ``exp(-s T) ~ sum c_k (-s T)^k / sum c_k (s T)^k`` with
+    ``c_k = (2n - k)! n! / ((2n)! k! (n - k)!)`` [1]_.
+
+    References
+    ----------
+    .. [1] G. A. Baker and P. Graves-Morris, *Pade Approximants*, 2nd ed., Cambridge
+       University Press, 1996, Sec. 1.2.
+
+    Examples
+    --------
+    >>> num, den = pade_delay(1.0, 1)  # (1 - s/2)/(1 + s/2) = (-s + 2)/(s + 2)
+    >>> num.tolist(), den.tolist()
+    ([-1.0, 2.0], [1.0, 2.0])
+    """
+    if isinstance(order, bool) or not isinstance(order, int | np.integer) or not 1 <= order <= 20:
+        raise ParameterError("pade_order", order, "an integer from 1 to 20")
+    n = int(order)
+    c = [math.factorial(2 * n - k) * math.factorial(n)
+         / (math.factorial(2 * n) * math.factorial(k) * math.factorial(n - k))
+         for k in range(n + 1)]
+    den = np.array([c[k] * T**k for k in range(n, -1, -1)])
+    num = np.array([c[k] * (-T) ** k for k in range(n, -1, -1)])
+    return num / den[0], den / den[0]
 
 
 def make_loop(
