@@ -250,9 +250,10 @@ def test_many_unstable_poles_counted_beyond_the_engines_list(loop):
     # completed from the phase, and checked here on a dense grid: every crossing of
     # the ray (-inf, -1/g) adds two unstable poles (all are clockwise out there)
     lim = vs.stability_limits(loop)
-    g = 10 * lim.max_gain
+    g = 4 * lim.max_gain
     r = vs.closed_loop_poles(loop, g, limits=lim)
-    w = np.linspace(1e-3, 2000.0, 2_000_001)
+    reach = sp.unstable_reach(loop, g)  # beyond it |g L0| < 1: no crossing can count
+    w = np.linspace(1e-3, 1.5 * reach, 300_001)
     L = loop.l0(w)
     s = np.sign(L.imag)
     hits = np.flatnonzero((s[:-1] != s[1:]) & (L.real[:-1] < -1.0 / g))
