@@ -370,7 +370,7 @@ class Factors:
         m = np.abs(self.roots)
         return np.asarray(m[m > 0.0])
 
-    def _squared_magnitude(self) -> tuple[np.polynomial.Polynomial, np.polynomial.Polynomial]:
+    def squared_magnitude(self) -> tuple[np.polynomial.Polynomial, np.polynomial.Polynomial]:
         """``|L0(j w)|^2`` as numerator and denominator polynomials in ``w``."""
         P = np.polynomial.Polynomial
         num = P([abs(self.k) ** 2])
@@ -387,7 +387,7 @@ class Factors:
         The polynomial is ``N - D m^2`` for ``m <= 1`` and ``N / m^2 - D`` above, so that
         neither side overflows for any representable ``m``.
         """
-        num, den = self._squared_magnitude()
+        num, den = self.squared_magnitude()
         if not (magnitude > 0.0 and math.isfinite(magnitude)):
             return []
         poly = num - den * magnitude**2 if magnitude <= 1.0 else num * magnitude**-2 - den
@@ -409,7 +409,7 @@ class Factors:
         ``|L0(j w)|^2 = N(w)/D(w)`` is a ratio of polynomials; its stationary points are
         the real positive roots of ``N' D - N D'``.
         """
-        num, den = self._squared_magnitude()
+        num, den = self.squared_magnitude()
         crit = num.deriv() * den - num * den.deriv()
         return real_positive_roots(crit.coef, "magnitude derivative")
 
