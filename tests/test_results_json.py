@@ -132,6 +132,15 @@ def ref_analysis(a):
         rng = lim.frequency_range_hz
         out["measured_range_hz"] = None if rng is None else list(rng)
         out["gain_checked_up_to_si"] = _num(a.loop.gain_to_si(lim.gain_checked_up_to))
+        # added by issue 15 (new keys after the old ones; none renamed)
+        out["max_gain_si_interval"] = (None if lim.max_gain_si_interval is None
+                                       else list(lim.max_gain_si_interval))
+        out["critical_frequency_hz_interval"] = (
+            None if lim.critical_frequency_hz_interval is None
+            else list(lim.critical_frequency_hz_interval))
+        out["outside"] = lim.outside
+        out["assumption"] = lim.assumption
+        out["warnings"] = list(lim.warnings)
     if a.best_change is not None:
         c = a.best_change
         out["best_change"] = {"element": c.element, "label": c.label, "parameter": c.parameter,

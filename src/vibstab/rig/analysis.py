@@ -166,6 +166,11 @@ class RigAnalysis(DictResult):
             out.append(("measured_range_hz", lim.frequency_range_hz, None))
             out.append(("gain_checked_up_to_si", loop.gain_to_si(lim.gain_checked_up_to),
                         None))
+            out += [("max_gain_si_interval", lim.max_gain_si_interval, None),
+                    ("critical_frequency_hz_interval", lim.critical_frequency_hz_interval,
+                     None),
+                    ("outside", lim.outside, None), ("assumption", lim.assumption, None),
+                    ("warnings", list(lim.warnings), None)]
         return out
 
     def plot(self, comparison: OpenLoopComparison | None = None) -> dict[str, Figure]:
@@ -431,6 +436,27 @@ def _f(x: float | None, fmt: str = ".4g", unit: str = "") -> str:
     return f"{x:{fmt}}" + (f" {unit}" if unit else "")
 
 
+def _measured_rows(lim: MeasuredLimits, unit: str) -> list[str]:
+    """The intervals of a measured limit (digits as the width allows) and its assumption."""
+    from .measured_bounds import format_interval
+
+    rows = []
+    g_iv, w_iv = lim.max_gain_si_interval, lim.critical_frequency_hz_interval
+    if g_iv is not None and lim.max_gain_si is not None:
+        rows.append(f"  true max gain in    {format_interval(lim.max_gain_si, *g_iv, unit)}")
+    if w_iv is not None and lim.critical_frequency_hz is not None:
+        rows.append("  critical in         "
+                    + format_interval(lim.critical_frequency_hz, *w_iv, "Hz"))
+    import textwrap
+
+    pad = " " * 22
+    for head, text in [("  assuming", lim.assumption), *(("  warning", w) for w in lim.warnings)]:
+        if text:
+            rows += textwrap.wrap(text, 88, initial_indent=f"{head:<22}",
+                                  subsequent_indent=pad)
+    return rows
+
+
 def to_text(a: RigAnalysis) -> str:
     """A readable report of the analysis."""
     u = a.si_unit
@@ -445,6 +471,8 @@ def to_text(a: RigAnalysis) -> str:
             f"({a.loop.gain_unit} = {_f(a.limits.max_gain, '.6g')}; {a.limits.method})",
             f"critical frequency    {_f(a.critical_frequency_hz, '.5g', 'Hz')}",
         ]
+    if isinstance(a.limits, MeasuredLimits):
+        rows += _measured_rows(a.limits, u)
     if a.recommended_gain_si is not None:
         rows.append(f"recommended gain      {_f(a.recommended_gain_si, '.5g', u)} for a "
                     f"{a.gain_margin_db:g} dB gain margin"

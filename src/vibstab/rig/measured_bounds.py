@@ -122,7 +122,7 @@ def block_side_bound(m: Measured, side: str, outside: str, strict: bool
         return m.max_magnitude * nf, 0.0, f"|{m.name}| <= its peak {m.max_magnitude:.3g}"
     end = float(np.exp(m._log_mag[0 if side == "below" else -1])) * nf
     if outside == "end":
-        return end, 0.0, f"|{m.name}| <= its value at the {side_end(side)} end ({end:.3g})"
+        return end, 0.0, f"|{m.name}| <= {end:.3g}, its value at the {side_end(side)} end"
     s = _trend(m, side)
     return end, s, (f"|{m.name}| follows its last-decade trend ({20 * s:+.1f} dB/decade "
                     f"from {end:.3g})")
@@ -575,14 +575,14 @@ def assess(
     cap = math.inf if bound == 0.0 else 0.0 if math.isinf(bound) else 1.0 / bound
     how = ("strict: stated bounds only" if strict and outside_magnitude is None
            else f"outside = {outside!r}")
-    words = (f"beyond the measured range ({how}): below, {sb['below'].text}; above, "
-             f"{sb['above'].text}. Between samples: curvature at most {SAFETY:g} x that "
-             "of the samples, sample errors as stated")
+    words = (f"beyond the data ({how}): below, {sb['below'].text}; above, "
+             f"{sb['above'].text}. Between samples: curvature <= {SAFETY:g} x the "
+             "samples'; sample errors ")
     errors = sample_errors(measured)
     noisy = [m for m in measured if m.noise_magnitude_pct or m.noise_phase_deg]
-    words += (" (" + ", ".join(f"{m.name} {m.noise_magnitude_pct:g} %, "
-                               f"{m.noise_phase_deg:g} deg" for m in noisy) + ")"
-              if noisy else " (no noise stated: 0)")
+    words += ("as stated: " + ", ".join(f"{m.name} {m.noise_magnitude_pct:g} %, "
+                                        f"{m.noise_phase_deg:g} deg" for m in noisy)
+              if noisy else "none stated (0)")
     env = None
     g_iv = w_iv = None
     if max_gain is not None:
@@ -609,11 +609,20 @@ def digits_for(value: float, lo: float, hi: float) -> int:
 
 
 def format_interval(value: float, lo: float, hi: float, unit: str = "") -> str:
-    """``"4.62 kg (4.59 to 4.65)"``: digits that the interval supports."""
-    n = digits_for(value, lo, hi)
+    """``"4.617 kg (4.616 to 4.618)"``: the last digit at the place of the interval's width.
+
+    Fixed-point for ``1e-3 <= |value| < 1e6`` (at least two significant digits),
+    else :func:`digits_for` significant digits.
+    """
     u = f" {unit}" if unit else ""
-    top = f"{hi:.{n}g}" if math.isfinite(hi) else "unbounded"
-    return f"{value:.{n}g}{u} ({lo:.{n}g} to {top})"
+    width = hi - lo
+    if math.isfinite(width) and width > 0.0 and 1e-3 <= abs(value) < 1e6:
+        dec = max(0, -math.floor(math.log10(width)), 1 - math.floor(math.log10(abs(value))))
+        fmt = f".{dec}f"
+    else:
+        fmt = f".{digits_for(value, lo, hi)}g"
+    top = f"{hi:{fmt}}" if math.isfinite(hi) else "unbounded"
+    return f"{value:{fmt}}{u} ({lo:{fmt}} to {top})"
 
 
 __all__ = [

@@ -40,9 +40,12 @@ Chain types and their keys (every entry may also have ``name``):
 ``rational``     ``num``, ``den``: coefficients in ``s`` (rad/s), highest power first
 ``measured``     ``file`` (CSV), ``normalise`` (default true: divide by the largest
                  measured magnitude, so the gain is in the feedback gain),
-                 ``max_magnitude_outside`` (bound of the block's magnitude outside
-                 the measured range, after normalising; default its largest
-                 measured magnitude)
+                 ``max_magnitude_outside`` (a stated bound of the block's magnitude
+                 outside the measured range, after normalising), or
+                 ``max_magnitude_below`` / ``_above`` for one side (default: beyond
+                 each end, the magnitude at that end; see
+                 :mod:`vibstab.rig.measured_bounds`), ``noise = {magnitude_pct,
+                 phase_deg}`` (the largest error of a sample, for the intervals)
 ===============  ==============================================================
 """
 
@@ -75,7 +78,8 @@ CHAIN_KEYS: dict[str, tuple[str, ...]] = {
     "measured": ("file",),
 }
 """Required keys of each chain type."""
-_OPTIONAL = {"measured": ("normalise", "max_magnitude_outside")}
+_OPTIONAL = {"measured": ("normalise", "max_magnitude_outside", "max_magnitude_below",
+                          "max_magnitude_above", "noise")}
 DEFAULT_RIG = "section5_rig.toml"
 
 
@@ -130,6 +134,10 @@ class ChainElement:
     response: FrequencyResponse | None = field(default=None, repr=False, compare=False)
     normalise: bool = True
     max_magnitude_outside: float | None = None
+    max_magnitude_below: float | None = None
+    max_magnitude_above: float | None = None
+    noise_magnitude_pct: float = 0.0
+    noise_phase_deg: float = 0.0
 
     def block(self, natural_frequency_hz: float, where: str = "corner_hz") -> Block:
         """The normalised block for a plant of natural frequency ``natural_frequency_hz``.
@@ -162,7 +170,11 @@ class ChainElement:
             return Rational.from_s(self.num, self.den, fn)
         assert self.response is not None
         return Measured.from_response(self.response, fn, normalise=self.normalise,
-                                      max_magnitude_outside=self.max_magnitude_outside)
+                                      max_magnitude_outside=self.max_magnitude_outside,
+                                      max_magnitude_below=self.max_magnitude_below,
+                                      max_magnitude_above=self.max_magnitude_above,
+                                      noise_magnitude_pct=self.noise_magnitude_pct,
+                                      noise_phase_deg=self.noise_phase_deg)
 
     def label(self) -> str:
         """Name and parameters in SI units."""
@@ -459,6 +471,9 @@ def _element(r: _Reader, i: int, e: object, base: Path) -> ChainElement:
     bound = e.get("max_magnitude_outside")
     if bound is not None:
         bound = r.domain("magnitude", f"{w} max_magnitude_outside", bound)
+    sides = {k: r.domain("magnitude", f"{w} {k}", e[k]) if k in e else None
+             for k in ("max_magnitude_below", "max_magnitude_above")}
+    noise = _noise(r, w, e.get("noise", {}))
     path = Path(f) if Path(f).is_absolute() else base / f
     try:
         response = read_response(path)
@@ -468,7 +483,24 @@ def _element(r: _Reader, i: int, e: object, base: Path) -> ChainElement:
                                     f"(looked in {path.parent})", whole=True) from None
         raise exc from None
     return ChainElement(t, name or Path(f).stem, file=path, response=response,
-                        normalise=norm, max_magnitude_outside=bound)
+                        normalise=norm, max_magnitude_outside=bound,
+                        max_magnitude_below=sides["max_magnitude_below"],
+                        max_magnitude_above=sides["max_magnitude_above"],
+                        noise_magnitude_pct=noise["noise_magnitude_pct"],
+                        noise_phase_deg=noise["noise_phase_deg"])
+
+
+def _noise(r: _Reader, w: str, table: object) -> dict[str, float]:
+    """A measured block's ``noise = {magnitude_pct = ..., phase_deg = ...}``."""
+    r.keys(f"{w} noise", table, ("magnitude_pct", "phase_deg"))
+    assert isinstance(table, dict)
+    out = {}
+    for key, top in (("magnitude_pct", 100.0), ("phase_deg", 90.0)):
+        x = table.get(key, 0.0)
+        if isinstance(x, bool) or not isinstance(x, int | float) or not 0.0 <= x < top:
+            raise r.err(f"{w} noise.{key}", x, f"a number in [0, {top:g})")
+        out[f"noise_{key}"] = float(x)
+    return out
 
 
 def _is_file(path: Path) -> bool:
