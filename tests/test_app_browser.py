@@ -126,6 +126,10 @@ def test_preset_shows_library_max_gain(page: Any, server: Server) -> None:
         assert exact is not None
         assert f"{max_gain(page):.6g}" == f"{exact:.6g}"
         assert text(page, "#verdict").startswith("stable")  # 99.9 % of the max gain
+        poles = vs.closed_loop_poles(loop, pf.FRACTION * exact).poles
+        drawn = page.evaluate("document.querySelector('#poles .js-plotly-plot').data[2].x")
+        assert len(drawn) == sum(2 if p.imag != 0 else 1 for p in poles)
+        assert max(drawn) == pytest.approx(poles[0].real, rel=1e-9)
     assert "delay=0.1" in page.url and "gain_fraction=0.999" in page.url
 
 

@@ -230,6 +230,24 @@ def test_analyse_gain_kinds() -> None:
     assert free.limits.stable_for_all_gains and free.gain == 3.0  # fraction of 1
 
 
+@pytest.mark.parametrize(("query", "fraction"), [
+    (EXPORTS[0], 0.5), (EXPORTS[0], 1.5), ("feedback=displacement&zeta=0.05&delay=0.1", 0.9),
+    ("feedback=displacement&zeta=0.05&delay=0.1", 2.0),
+])
+def test_analysis_dynamics(query: str, fraction: float) -> None:
+    loop = _valid(query)
+    a = analyse(loop, "gain_fraction", fraction)
+    assert a.poles == vs.closed_loop_poles(loop, a.gain)
+    assert a.poles is not None and a.poles.certified
+    # the poles agree with the Nyquist count of the engine
+    assert a.poles.stable == a.margins.stable
+    assert a.poles.unstable_count == a.nyquist.encirclements
+    assert a.simulation is not None
+    assert a.simulation.displacement.tolist() == vs.simulate(loop, a.gain).displacement.tolist()
+    assert a.locus is not None and a.locus.max_gain == a.limits.max_gain
+    assert a.dynamics_note == ""
+
+
 # --- the mode switch keeps the loop ---
 
 

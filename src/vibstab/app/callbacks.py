@@ -260,6 +260,7 @@ def _results_table(a: Analysis) -> html.Div:
     ]
     if m.lower_gain_margin is not None:
         rows.append(_row("lower gain margin", f"{m.lower_gain_margin:.6g}"))
+    rows += _poles_rows(a)
     rows += [
         _row("phase margin", f"{_fmt(m.phase_margin_deg, 5)} deg at Omega "
                              f"{_fmt(m.crossover_frequency, 6)}"),
@@ -269,6 +270,21 @@ def _results_table(a: Analysis) -> html.Div:
     return html.Div([html.Table(html.Tbody(rows), className="res"),
                      html.Div(f"computed in {1e3 * a.seconds:.0f} ms", className="note",
                               id="compute-time")])
+
+
+def _poles_rows(a: Analysis) -> list[html.Tr]:
+    p = a.poles
+    if p is None:
+        return []
+    if not p.poles:
+        return [_row("closed-loop poles", "none found")]
+    top = p.poles[0]
+    pair = f" ± {abs(top.imag):.6g} j" if top.imag != 0.0 else ""
+    cert = "certified by the encirclement count" if p.certified else f"not certified: {p.note}"
+    return [_row("closed-loop poles",
+                 f"rightmost p = {top.real:.6g}{pair} (damping ratio "
+                 f"{p.damping_ratios[0]:.4g}); {p.unstable_count} in the right half-plane; "
+                 f"{cert} ({p.method})")]
 
 
 def _register_compute(app: Dash, worker: Worker) -> None:
@@ -281,7 +297,8 @@ def _register_compute(app: Dash, worker: Worker) -> None:
         Output("gain-slider", "value"), Output("gain", "value"), Output("gain-source", "data"),
         Output("gain-label", "children"), Output("gain-fraction", "children"),
         Output("normalised-fields", "style"), Output("physical-fields", "style"),
-        Output("nyquist-key", "data"),
+        Output("nyquist-key", "data"), Output("poles", "figure"), Output("time", "figure"),
+        Output("dynamics-note", "children"),
     ]
 
     @app.callback(
@@ -320,7 +337,7 @@ def _register_compute(app: Dash, worker: Worker) -> None:
             empty = fg.empty_figure(msg)
             return (*field_errors, block_errors, msg, "verdict unknown", "", "", "",
                     empty, empty, query, no_update, no_update, source_out, label, "",
-                    *styles, None)
+                    *styles, None, empty, empty, "")
         try:
             a: Analysis = worker.run(analyse, valid.loop, valid.gain_kind, valid.gain_value)
         except CannotAssessInTime as exc:
@@ -346,11 +363,13 @@ def _register_compute(app: Dash, worker: Worker) -> None:
         # the locus is the loop's alone: when only the gain moved, only -1/g moves
         key = form_to_query(replace(form, gain_kind="gain_fraction", gain_value=""))
         gain_only = props.keys() <= {"gain-slider.value", "gain.value"}
-        nyquist = fg.nyquist_patch(a) if gain_only and drawn == key else fg.nyquist_figure(a)
+        patch = gain_only and drawn == key
+        nyquist = fg.nyquist_patch(a) if patch else fg.nyquist_figure(a)
+        poles = fg.poles_patch(a) if patch and a.locus is not None else fg.poles_figure(a)
         return (*field_errors, block_errors, verdict, cls, max_gain,
                 f" {lim.gain_unit}", _results_table(a), nyquist,
                 fg.mobility_figure(a), query, slider_out, gain_out, source_out, label,
-                frac_text, *styles, key)
+                frac_text, *styles, key, poles, fg.time_figure(a), a.dynamics_note)
 
 
 def _cannot(field_errors: list[str], block_errors: list[str], verdict: str, why: str,
@@ -359,7 +378,7 @@ def _cannot(field_errors: list[str], block_errors: list[str], verdict: str, why:
     empty = fg.empty_figure(verdict)
     return (*field_errors, block_errors, verdict, "verdict unknown", "?", "",
             html.Div(why, className="note"), empty, empty, query, no_update, no_update,
-            source, label, "", *styles, None)
+            source, label, "", *styles, None, empty, empty, "")
 
 
 def _register_exports(app: Dash, worker: Worker) -> None:

@@ -4,7 +4,9 @@
 (:func:`vibstab.stability_limits`), the margins (:func:`vibstab.margins`), the
 Nyquist response (:func:`vibstab.nyquist_response`) and the closed-loop mobility
 (:meth:`vibstab.Loop.closed_loop_mobility`) on the library's frequency grid
-(:func:`vibstab.grids.frequency_grid`). Nothing is computed here that the library
+(:func:`vibstab.grids.frequency_grid`), the closed-loop poles, the root locus and the
+impulse response (:func:`vibstab.closed_loop_poles`, :func:`vibstab.root_locus`,
+:func:`vibstab.simulate`). Nothing is computed here that the library
 does not compute.
 
 :class:`Worker` runs it in a separate process and kills that process when the deadline
@@ -26,7 +28,18 @@ from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from typing import Any
 
+import numpy as np
+
 from .._types import ComplexArray, FloatArray
+from ..dynamics import (
+    ClosedLoopPoles,
+    RootLocus,
+    Simulation,
+    closed_loop_poles,
+    root_locus,
+    simulate,
+)
+from ..errors import VibstabError
 from ..grids import frequency_grid
 from ..limits import StabilityLimits, stability_limits
 from ..loop import Loop
@@ -38,6 +51,8 @@ DEFAULT_TIMEOUT_S = 10.0
 """Default time bound of one computation, in seconds."""
 STARTUP_TIMEOUT_S = 60.0
 """How long the worker process may take to start (import the library)."""
+LOCUS_GAINS = 48
+"""Gains of the root locus, log-spaced from 1e-3 to 3 times the max gain."""
 GRID_POINTS = 500
 """Base points of the frequency grids (the library adds clusters at resonances)."""
 
@@ -77,6 +92,14 @@ class Analysis:
         The closed-loop mobility at ``gain`` (Eq. 1) at ``frequency``.
     plant_mobility : numpy.ndarray
         The uncontrolled plant's mobility (Eq. 2) at the same frequencies.
+    poles : ClosedLoopPoles or None
+        The closed-loop poles at ``gain`` (:func:`vibstab.closed_loop_poles`).
+    locus : RootLocus or None
+        The root locus over :data:`LOCUS_GAINS` gains (:func:`vibstab.root_locus`).
+    simulation : Simulation or None
+        The impulse response at ``gain`` (:func:`vibstab.simulate`).
+    dynamics_note : str
+        Why a dynamics result is missing (the library's message), or "".
     seconds : float
         Time the computation took in the worker.
     """
@@ -90,6 +113,10 @@ class Analysis:
     frequency: FloatArray
     mobility: ComplexArray
     plant_mobility: ComplexArray
+    poles: ClosedLoopPoles | None
+    locus: RootLocus | None
+    simulation: Simulation | None
+    dynamics_note: str
     seconds: float
 
     @property
@@ -106,6 +133,37 @@ def _limits(loop: Loop) -> StabilityLimits:
 @functools.lru_cache(maxsize=64)
 def _locus_grid(loop: Loop) -> FloatArray:
     return frequency_grid(loop, (), n=GRID_POINTS, limits=_limits(loop))
+
+
+@functools.lru_cache(maxsize=64)
+def _root_locus(loop: Loop) -> RootLocus:
+    lim = _limits(loop)
+    ref = reference_gain(lim)
+    top = 3.0 if lim.max_gain is not None else 1e3
+    return root_locus(loop, ref * np.geomspace(1e-3, top, LOCUS_GAINS), limits=lim)
+
+
+def _dynamics(loop: Loop, gain: float) -> tuple[
+        ClosedLoopPoles | None, RootLocus | None, Simulation | None, str]:
+    """Poles, root locus and impulse response, each None with the reason if it fails."""
+    lim = _limits(loop)
+    notes: list[str] = []
+    poles: ClosedLoopPoles | None = None
+    locus: RootLocus | None = None
+    sim: Simulation | None = None
+    try:
+        poles = closed_loop_poles(loop, gain, limits=lim)
+    except VibstabError as exc:
+        notes.append(f"poles: {exc}")
+    try:
+        locus = _root_locus(loop)
+    except VibstabError as exc:
+        notes.append(f"root locus: {exc}")
+    try:
+        sim = simulate(loop, gain)
+    except VibstabError as exc:
+        notes.append(f"time response: {exc}")
+    return poles, locus, sim, "; ".join(notes)
 
 
 def reference_gain(limits: StabilityLimits) -> float:
@@ -144,6 +202,7 @@ def analyse(loop: Loop, gain_kind: GainKind, gain_value: float) -> Analysis:
     else:
         gain = gain_value
     W = frequency_grid(loop, (gain,), n=GRID_POINTS, limits=lim)
+    poles, locus, sim, note = _dynamics(loop, gain)
     return Analysis(
         loop=loop,
         limits=lim,
@@ -154,6 +213,10 @@ def analyse(loop: Loop, gain_kind: GainKind, gain_value: float) -> Analysis:
         frequency=W,
         mobility=loop.closed_loop_mobility(W, gain),
         plant_mobility=loop.plant.mobility(W),
+        poles=poles,
+        locus=locus,
+        simulation=sim,
+        dynamics_note=note,
         seconds=time.perf_counter() - t0,
     )
 

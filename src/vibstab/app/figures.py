@@ -2,7 +2,8 @@
 
 Each builder only draws the library's arrays: the Nyquist locus of ``L0`` with the
 point ``-1/g`` and the engine's crossings of the negative real axis (a full view and
-a zoom near ``-1/g``), and the closed-loop mobility against the uncontrolled plant.
+a zoom near ``-1/g``), the closed-loop mobility against the uncontrolled plant, the
+closed-loop poles on the root locus, and the impulse response.
 
 The figures are plain Plotly JSON (dicts), their arrays as base64 typed arrays of
 float32 (Plotly.js reads them directly): a slider move then sends about a fifth of
@@ -159,6 +160,90 @@ def mobility_figure(a: Analysis) -> Figure:
     return {"data": data, "layout": layout}
 
 
+def _pole_view(a: Analysis) -> float:
+    """Half-size of the pole map's view: around the plant's poles and the critical pair."""
+    crit = a.limits.critical_frequency
+    return 2.0 * max(1.0, crit if crit is not None and np.isfinite(crit) else 1.0)
+
+
+def _current_poles(a: Analysis) -> dict[str, Any]:
+    p = np.asarray(a.poles.poles if a.poles is not None else [], dtype=complex)
+    both = np.concatenate([p, np.conj(p[p.imag != 0.0])])
+    colours = [_RED if z.real > 0 else _BLUE for z in both]
+    name = f"poles at {a.loop.gain_unit} = {a.gain:.6g}"
+    return {"x": [float(z.real) for z in both], "y": [float(z.imag) for z in both],
+            "name": name, "marker": {"color": colours, "size": 11, "symbol": "x"}}
+
+
+def poles_figure(a: Analysis) -> Figure:
+    """Root locus (grey), the critical pair at the max gain, and the poles at the gain."""
+    data: list[dict[str, Any]] = []
+    rl = a.locus
+    if rl is not None:
+        gains = np.repeat(rl.gains[:, None], rl.poles.shape[1], axis=1).ravel()
+        z = rl.poles.ravel()
+        keep = np.isfinite(z)
+        z, gains = z[keep], gains[keep]
+        both, g2 = np.concatenate([z, np.conj(z)]), np.concatenate([gains, gains])
+        data.append({"type": "scatter", "mode": "markers", "name": "root locus",
+                     "x": typed(both.real), "y": typed(both.imag), "customdata": typed(g2),
+                     "marker": {"color": "#9aa5b1", "size": 4},
+                     "hovertemplate": f"{a.loop.gain_unit} = %{{customdata:.4g}}<br>"
+                                      "p = %{x:.4g} + %{y:.4g} j<extra></extra>"})
+    else:
+        data.append({"type": "scatter", "x": [], "y": [], "name": "root locus"})
+    crit = a.limits.critical_frequency
+    pair = [] if crit is None or not np.isfinite(crit) else [crit, -crit]
+    data.append({"type": "scatter", "mode": "markers", "name": "critical pair (max gain)",
+                 "x": [0.0] * len(pair), "y": pair,
+                 "marker": {"color": _GREEN, "size": 10, "symbol": "diamond"},
+                 "hovertemplate": "p = %{y:.8g} j at the max gain<extra></extra>"})
+    data.append({"type": "scatter", "mode": "markers",
+                 "hovertemplate": "p = %{x:.6g} + %{y:.6g} j<extra></extra>",
+                 **_current_poles(a)})
+    r = _pole_view(a)
+    layout = {
+        **_LAYOUT,
+        "title": {"text": "Closed-loop poles, root locus (p = s/omega_n)",
+                  "font": {"size": 14}},
+        "xaxis": {**_AXIS, "title": {"text": "Re p"}, "range": [-r, 0.4 * r]},
+        "yaxis": {**_AXIS, "title": {"text": "Im p"}, "range": [-r, r]},
+        "shapes": [{"type": "line", "x0": 0, "x1": 0, "y0": 0, "y1": 1, "yref": "paper",
+                    "line": {"color": "#444", "width": 1}}],
+    }
+    return {"data": data, "layout": layout}
+
+
+def poles_patch(a: Analysis) -> Patch:
+    """The change of :func:`poles_figure` when only the gain changed: the current poles."""
+    patch = Patch()
+    for key, value in _current_poles(a).items():
+        patch["data"][2][key] = value
+    return patch
+
+
+def time_figure(a: Analysis) -> Figure:
+    """The impulse response of the closed loop at the gain (displacement)."""
+    sim = a.simulation
+    if sim is None:
+        return empty_figure("no time response: " + a.dynamics_note)
+    physical = a.loop.plant.is_physical
+    t = sim.time_s if physical else sim.time
+    x = sim.si()["displacement"] if physical else sim.displacement
+    data = [_line(t, x, f"displacement, {a.loop.gain_unit} = {a.gain:.6g} ({sim.method})",
+                  line={"color": _BLUE if a.margins.stable else _RED},
+                  hovertemplate="%{x:.4g}: %{y:.4g}<extra></extra>")]
+    layout = {
+        **_LAYOUT,
+        "height": 300,
+        "title": {"text": "Impulse response (primary force on the mass)", "font": {"size": 14}},
+        "xaxis": {**_AXIS, "title": {"text": "time (s)" if physical else "t / T_n"}},
+        "yaxis": {**_AXIS, "title": {"text": "x (m per N s of impulse)" if physical
+                                     else "x / x0 (x0 = I omega_n / k)"}},
+    }
+    return {"data": data, "layout": layout}
+
+
 def empty_figure(message: str) -> Figure:
     """A blank figure that says why there is nothing to draw."""
     return {"data": [], "layout": {
@@ -168,4 +253,4 @@ def empty_figure(message: str) -> Figure:
 
 
 __all__ = ["config", "empty_figure", "mobility_figure", "nyquist_figure", "nyquist_patch",
-           "typed"]
+           "poles_figure", "poles_patch", "time_figure", "typed"]

@@ -21,7 +21,7 @@ from .state import KINDS, MAX_BLOCKS, SECOND_ORDER, BlockForm, Mode, value_name
 SLIDER_MIN = -3.0
 SLIDER_MAX = 1.0
 """The gain slider spans gain fractions 10^-3 to 10 (log10)."""
-PLOTS = ("nyquist", "mobility")
+PLOTS = ("nyquist", "mobility", "poles", "time")
 
 CSS = """
 body { font-family: system-ui, sans-serif; margin: 0; color: #222; }
@@ -29,7 +29,7 @@ header { background: #1f3b57; color: white; padding: 10px 20px; }
 header h1 { font-size: 20px; margin: 0; }
 header p { margin: 4px 0 0; font-size: 13px; opacity: 0.85; }
 .page { display: flex; gap: 18px; padding: 12px 20px; align-items: flex-start; }
-.builder { flex: 0 0 390px; }
+.builder { flex: 0 0 410px; }
 .results { flex: 1 1 auto; min-width: 0; }
 .box { border: 1px solid #ddd; border-radius: 6px; padding: 10px 12px; margin-bottom: 12px; }
 .box h2 { font-size: 15px; margin: 0 0 8px; }
@@ -40,8 +40,8 @@ header p { margin: 4px 0 0; font-size: 13px; opacity: 0.85; }
 .error:empty { display: none; }
 .block { display: flex; flex-wrap: wrap; gap: 4px; align-items: center; margin: 4px 0;
          padding: 4px; background: #f6f8fa; border-radius: 4px; }
-.block .dash-dropdown-wrapper { width: 150px; font-size: 13px; }
-.block .dash-input-container { width: 64px; }
+.block .dash-dropdown-wrapper { width: 145px; font-size: 13px; }
+.block .dash-input-container { width: 58px; }
 .block label { font-size: 13px; }
 .block button { padding: 0 6px; }
 .block .error { flex-basis: 100%; }
@@ -53,6 +53,8 @@ table.res td { padding: 2px 10px 2px 0; vertical-align: top; }
 table.res td:first-child { color: #555; }
 .exports button { margin: 2px 4px 2px 0; }
 .note { font-size: 12px; color: #555; }
+.pair { display: grid; grid-template-columns: 1fr 1fr; gap: 8px; }
+.pair > div { min-width: 0; }
 """
 
 INDEX = """<!DOCTYPE html>
@@ -183,8 +185,11 @@ def _results() -> html.Div:
                       html.Span("", id="max-gain-unit")]),
             html.Div(id="results"),
         ], className="box"),
-        html.Div([_plot("nyquist", "Nyquist plot"), _plot("mobility", "mobility")],
-                 className="box"),
+        html.Div([_plot("nyquist", "Nyquist plot")], className="box"),
+        html.Div([_plot("mobility", "mobility"), _plot("poles", "poles")],
+                 className="box pair"),
+        html.Div([_plot("time", "time response"),
+                  html.Div(id="dynamics-note", className="note")], className="box"),
         html.Div([
             html.H2("Export"),
             html.Button("rig TOML (vibstab analyse)", id="export-toml"),
