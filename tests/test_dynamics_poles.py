@@ -240,17 +240,17 @@ def test_realisation_matches_l0():
     np.testing.assert_allclose(H, loop.l0(W), rtol=1e-12)
 
 
-@pytest.mark.parametrize("loop", [
-    vs.make_loop("velocity", 0.09, delay=0.054),
-    vs.make_loop("acceleration", 0.01, lowpass=(44.0,), delay=0.11),
-    vs.make_loop("velocity", 0.01, highpass=1, alpha=100.0, lowpass=(20.0,), delay=0.1),
-], ids=lambda lp: lp.describe())
-def test_many_unstable_poles_counted_beyond_the_engines_list(loop):
+@pytest.mark.parametrize(("loop", "factor"), [
+    (vs.make_loop("velocity", 0.09, delay=0.054), 10.0),
+    (vs.make_loop("acceleration", 0.01, lowpass=(44.0,), delay=0.11), 3.0),
+    (vs.make_loop("velocity", 0.01, highpass=1, alpha=100.0, lowpass=(20.0,), delay=0.1), 10.0),
+], ids=lambda x: x.describe() if isinstance(x, vs.Loop) else str(x))
+def test_many_unstable_poles_counted_beyond_the_engines_list(loop, factor):
     # far above the max gain the engine stops listing crossings; the count is
     # completed from the phase, and checked here on a dense grid: every crossing of
     # the ray (-inf, -1/g) adds two unstable poles (all are clockwise out there)
     lim = vs.stability_limits(loop)
-    g = 4 * lim.max_gain
+    g = factor * lim.max_gain
     r = vs.closed_loop_poles(loop, g, limits=lim)
     reach = sp.unstable_reach(loop, g)  # beyond it |g L0| < 1: no crossing can count
     w = np.linspace(1e-3, 1.5 * reach, 300_001)
