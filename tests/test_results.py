@@ -136,6 +136,20 @@ def test_encirclements_of_delay_loop_match_pade():
     assert counts == [0, 2, 4]
 
 
+@pytest.mark.parametrize("g", [2.0, 8.0, 20.0, 50.0])
+def test_delay_encirclements_match_sampled_argument_principle(g):
+    # independent of the engine: the winding of 1 + g L0 about 0, unwrapped on a grid
+    # far finer than the delay's phase rate, out to where |g L0| < 0.1 for good
+    loop = vs.make_loop("velocity", 0.05, delay=0.1, lowpass=[20.0])
+    lim = vs.stability_limits(loop)
+    w_end = 4.0 * 20.0 * g  # |L0| < 2/W beyond the resonance: |g L0| < 0.1 there
+    W = np.linspace(0.0, w_end, int(w_end * 400) + 1)
+    turn = np.unwrap(np.angle(1.0 + g * loop.l0(W)))
+    ccw = 2.0 * (turn[-1] - turn[0]) / (2.0 * math.pi)  # the mirrored half doubles it
+    assert abs(ccw - round(ccw)) < 0.1
+    assert lim.encirclements(g) == -round(ccw)
+
+
 def test_nyquist_response_data():
     zeta = 0.05
     loop = vs.make_loop("velocity", zeta)

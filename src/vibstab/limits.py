@@ -167,9 +167,11 @@ class StabilityLimits(SIResult, DictResult):
         ``Omega = inf`` once). None when the count is unbounded (a loop with a delay
         and ``|L0| -> M > 0``: infinitely many crossings above ``1/M``), when ``gain``
         is above :attr:`gain_checked_up_to`, when ``-1/g`` lies on a crossing (the
-        closed loop is marginal there), or without the loop. For a delay loop
-        whose tail search stopped early (every further crossing is clockwise at a
-        larger gain) the count above the last listed crossing is a lower bound.
+        closed loop is marginal there), or without the loop. For a delay loop the
+        limits list the crossings only up to the one that settles every larger gain;
+        the crossings that count at ``gain`` (those with ``|L0| >= 1/g``, all below
+        the last frequency where ``|L0| = 1/g``) are completed by the same bracketed
+        search beyond the last listed one.
 
         Parameters
         ----------
@@ -188,9 +190,10 @@ class StabilityLimits(SIResult, DictResult):
         m_inf = self.high_frequency_magnitude
         if f.tau > 0.0 and m_inf > 0.0 and gain >= 1.0 / m_inf:
             return None
-        if any(c.gain == gain for c in self.crossings):
+        crossings = self._crossings_up_to(f, gain)
+        if any(c.gain == gain for c in crossings):
             return None
-        ccw = sum(2 * c.direction for c in self.crossings if c.gain < gain)
+        ccw = sum(2 * c.direction for c in crossings if c.gain < gain)
         l_zero = self.low_frequency_limit
         if l_zero.real < 0.0 and -1.0 / l_zero.real < gain:
             ccw += _direction(f, 0.0)
@@ -199,6 +202,23 @@ class StabilityLimits(SIResult, DictResult):
             sc = f.scales()
             ccw += _direction(f, 1e8 * (float(sc.max()) if sc.size else 1.0))
         return -ccw
+
+    def _crossings_up_to(self, f: Factors, gain: float) -> tuple[Crossing, ...]:
+        """The crossings with ``|L0| >= 1/gain``, listed or found beyond the list.
+
+        A delay loop's crossings between the last listed one and the last frequency
+        where ``|L0| = 1/gain`` are found by the engine's bracketed search.
+        """
+        if f.tau == 0.0:
+            return self.crossings
+        last = max((c.frequency for c in self.crossings), default=0.0)
+        w_g = max(f.magnitude_crossings(1.0 / gain), default=0.0)
+        if w_g <= last:
+            return self.crossings
+        found = [w for w in cx.bracketed_crossings(f, last, w_g)
+                 if w > last * (1.0 + 1e-9)]
+        more, _, _ = crossing_events(f, found)
+        return self.crossings + tuple(more)
 
     def _json_extra(self) -> Iterable[tuple[str, Any, str | None]]:
         """The loop's description and, for a physical plant, the SI views."""
