@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from . import _tolerances as tol
 from . import _validate as v
 from ._results import SKIP, DictResult
 from ._types import Quantity
@@ -137,7 +138,7 @@ def paper_approximation(loop: Loop) -> Approximation | None:
     if not highpass:
         return ideal_approximation()
     alpha = highpass[0].alpha
-    if any(abs(b.alpha - alpha) > 1e-12 * alpha for b in highpass):
+    if any(abs(b.alpha - alpha) > tol.SAME_ROOT_RTOL * alpha for b in highpass):
         return None
     if loop.feedback == "acceleration" and len(highpass) == 1:
         g, w = eq6a(zeta, alpha)
