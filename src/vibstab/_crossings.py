@@ -20,11 +20,10 @@ import math
 from typing import Protocol
 
 import numpy as np
-from scipy.optimize import brentq
 
 from . import _tolerances as tol
 from ._factors import Factors
-from ._roots import add_unique, bracket_near, real_positive_roots
+from ._roots import add_unique, bracket_near, brent, real_positive_roots
 from ._types import FloatArray
 from .errors import CannotAssessError
 
@@ -198,8 +197,7 @@ def bracketed_root(
         seen[w] = value = _offset_from(f.phase_parts1(w), q)
         return value
 
-    root = float(brentq(g, w1, w2, xtol=1e-300, rtol=tol.BRENT_RTOL,
-                        maxiter=tol.BRENT_MAXITER))
+    root = brent(g, w1, w2)
     left = seen[root] if root in seen else g(root)
     rate = abs(f.dphase1(root))
     # at a true crossing the offset left is a few ulps of the frequency times the rate
