@@ -402,8 +402,11 @@ def analyse(
     att: Attenuation | None = None
     if g_rec is not None:
         if isinstance(lim, MeasuredLimits):
+            from .measured_margins import measured_margins
+
             factor = lim.gain_margin(g_rec)
             gm_got = None if not factor else 20.0 * math.log10(factor)
+            pm = measured_margins(loop, g_rec, limits=lim).phase_margin_deg
         else:
             m = margins(loop, g_rec, lim)
             gm_got, pm = m.gain_margin_db, m.phase_margin_deg
