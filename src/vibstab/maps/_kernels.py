@@ -119,7 +119,8 @@ def _bracketed_newton(a_rad, zeta, al, be, i, tau, level, lo, hi, x0):  # type: 
         ag = abs(g)
         slow = ag > 0.5 * last
         last = ag
-        if g == 0.0 or (inside and abs(step) <= 4.0 * _EPS * x) or (hi - lo <= 2 * _EPS * hi):
+        if (g == 0.0 or abs(step) <= 4.0 * _EPS * x or hi - lo <= 2 * _EPS * hi
+                or (slow and ag <= _tol(x, d))):  # as in _solve.bracketed_newton
             done = True
             break
         if inside and not slow:
@@ -627,8 +628,8 @@ def delay_kernel(  # type: ignore[no-untyped-def]
                 guess = prev + step
             elif lo > 0.0:
                 guess = lo
-            else:
-                guess = 0.5 * hi
+            else:  # no lower bound yet: start at the resonance, where the plant's phase turns
+                guess = min(0.5 * hi, 1.0)
             w, g, d, ok = _bracketed_newton(a_rad, z, al, be, i, t, level, lo, hi, guess)
             step = 2.0 * math.pi / abs(d)
             if not ok:

@@ -214,7 +214,11 @@ def bracketed_newton(
         last[idx] = ag
         mid = np.where((a > 0.0) & (b > 4.0 * a), np.sqrt(a * b), 0.5 * (a + b))
         xn = np.where(inside & ~slow, xn, mid)
-        conv = (g == 0.0) | (inside & (np.abs(step) <= 4.0 * _EPS * xi)) | (b - a <= 2 * _EPS * b)
+        # done: a Newton step below 4 ulps (in or out of the bracket: a step that rounds
+        # to x itself is not 'inside'), or an offset that stopped falling inside the
+        # certified tolerance (the rounding floor of the phase), or a bracket of 2 ulps
+        conv = ((g == 0.0) | (np.abs(step) <= 4.0 * _EPS * xi) | (b - a <= 2 * _EPS * b)
+                | (slow & (ag <= _tolerance(xi, d))))
         x[idx] = np.where(conv, xi, xn)
         done[idx[conv]] = True
         idx = idx[~conv]

@@ -455,7 +455,9 @@ def _delay_chunk(
         lo = np.maximum(prev[idx], (b_rad - level) / rate)
         hi = np.maximum((a_rad - level) / rate, lo)
         lv = np.full(idx.size, level)
-        guess = np.where(step[idx] > 0.0, prev[idx] + step[idx], np.where(lo > 0.0, lo, 0.5 * hi))
+        # no lower bound yet: start at the resonance, where the plant's phase turns
+        first = np.where(lo > 0.0, lo, np.minimum(0.5 * hi, 1.0))
+        guess = np.where(step[idx] > 0.0, prev[idx] + step[idx], first)
         w, g, d, cert = bracketed_newton(s, sub, lv, lo, hi, guess)
         step[idx] = 2.0 * math.pi / np.abs(d)
         logm = _corrected_logmag(s, sub, w, g, d)
