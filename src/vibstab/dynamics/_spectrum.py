@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import scipy.linalg
 
 from .._types import ComplexArray, FloatArray
 from ..errors import ModelError
@@ -34,6 +33,8 @@ def closed_loop_matrix(r: Realisation, gain: float) -> FloatArray:
 
 def rational_roots(loop: Loop, gain: float, r: Realisation | None = None) -> ComplexArray:
     """All closed-loop poles of a rational loop."""
+    import scipy.linalg
+
     r = realise(loop) if r is None else r
     Acl = closed_loop_matrix(r, gain)
     balanced, _ = scipy.linalg.matrix_balance(Acl)
@@ -132,6 +133,8 @@ def delay_roots(
     Every returned root is a Newton-converged root of the exact characteristic
     function. The roots with ``|p| <= radius`` are resolved by the collocation grid.
     """
+    import scipy.linalg
+
     r = realise(loop) if r is None else r
     n = nodes_for(r, loop, gain) if nodes is None else int(nodes)
     M = generator_matrix(r, gain, n)

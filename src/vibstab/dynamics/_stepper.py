@@ -25,8 +25,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
-import scipy.sparse
 
 from .._types import FloatArray
 from ._realise import Realisation
@@ -59,6 +57,8 @@ def _input_integrals(A: FloatArray, B: FloatArray, dt: float, order: int) -> tup
     FloatArray, FloatArray
 ]:
     """``exp(A dt)`` and ``G_i = int_0^dt exp(A (dt - s)) B s^i ds``, ``i = 0..order``."""
+    import scipy.linalg
+
     n = A.shape[0]
     q = order + 1
     big = np.zeros((n + q, n + q))
@@ -158,6 +158,8 @@ def run(
 
 def _run_sparse(sm: StepMap, steps: int, every: int, nu: FloatArray | None,
                 s: FloatArray, out: FloatArray) -> None:
+    import scipy.sparse
+
     M = scipy.sparse.csr_matrix(sm.M)
     e = sm.E[:, 0]
     dn = sm.Do[:, 0]

@@ -7,7 +7,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.optimize
 
 from .. import _validate as v
 from .._types import ArrayLike, ComplexArray, FloatArray
@@ -302,6 +301,8 @@ def _refine(loop: Loop, gs: FloatArray, pairs: list[ComplexArray],
     i = int(np.argmax(score))
     if i == 0 or i == gs.size - 1:
         return modes[i]
+    import scipy.optimize
+
     lo, hi = float(gs[i - 1]), float(gs[i + 1])
 
     def neg(x: float) -> float:
