@@ -17,7 +17,7 @@ from .. import __version__
 from .._types import FloatArray, Quantity
 from ..errors import ParameterError
 from ._chain import ChainStructure
-from .engine import DEFAULT_CHUNK, stability_map
+from .engine import DEFAULT_CHUNK, Backend, stability_map
 
 DIM_ORDER = ("zeta", "alpha", "beta", "tau")
 MAX_AXIS = 10**7
@@ -117,7 +117,9 @@ def _inputs(
     return params
 
 
-def _compute(structure: ChainStructure, chunk: int, names: tuple[str, ...]) -> Callable[..., Any]:
+def _compute(
+    structure: ChainStructure, chunk: int, names: tuple[str, ...], backend: Backend | None
+) -> Callable[..., Any]:
     """A NumPy function of broadcast parameter blocks, for ``xarray.apply_ufunc``."""
 
     def run(*blocks: FloatArray) -> tuple[FloatArray, FloatArray, np.ndarray]:
@@ -129,6 +131,7 @@ def _compute(structure: ChainStructure, chunk: int, names: tuple[str, ...]) -> C
             [values["beta"]] * structure.lowpass if structure.lowpass else [],
             values.get("tau"),
             chunk=chunk,
+            backend=backend,
         )
         return r.max_gain, r.critical_frequency, r.stable_for_all_gains
 
@@ -147,6 +150,7 @@ def map_dataset(
     chunk: int = DEFAULT_CHUNK,
     dask_client: Any | None = None,
     progress: Callable[[int], None] | None = None,
+    backend: Backend | None = None,
 ) -> Any:
     """The exact stability limits over the grid of the given parameter values.
 
@@ -167,6 +171,8 @@ def map_dataset(
         ``dask="parallelized"``); the NumPy engine runs in each block.
     progress : callable, optional
         NumPy path only: called with the number of configurations done per chunk.
+    backend : {"auto", "numba", "numpy"}, optional
+        See :func:`vibstab.maps.engine.backend`.
 
     Returns
     -------
@@ -200,7 +206,7 @@ def map_dataset(
     grid = xr.broadcast(*arrays)
     dims = grid[0].dims
     size = int(np.prod([grid[0].sizes[d] for d in dims])) if dims else 1
-    fn = _compute(structure, chunk, names)
+    fn = _compute(structure, chunk, names, backend)
     if dask_client is None:
         # 1-D axes shaped for NumPy broadcasting: the engine gathers each chunk from them
         data = []
@@ -220,6 +226,7 @@ def map_dataset(
             data[names.index("tau")] if "tau" in names else None,
             chunk=chunk,
             progress=progress,
+            backend=backend,
         )
         gmax, crit, stable = r.max_gain, r.critical_frequency, r.stable_for_all_gains
         out = [xr.DataArray(x, dims=dims) for x in (gmax, crit, stable)]
