@@ -551,7 +551,9 @@ def test_issue10_gain_si_margins_in_si_units() -> None:
 
 def test_issue10_highpass_99999999999_hz_bounded() -> None:
     _fails([*LIMIT, "velocity", "--mass", "2.9", "--stiffness", "4800", "--damping", "36",
-            "--highpass-hz", "99999999999"], "highpass_hz[0] must be a corner in")
+            "--highpass-hz", "99999999999"], "--highpass-hz value 1 must be a corner in")
+    _fails([*LIMIT, "velocity", "--mass", "1e9", "--stiffness", "1e12", "--damping", "1e-9"],
+           "--mass, --stiffness, --damping must be values giving zeta in")
 
 
 def test_issue10_physical_loop_scalar_highpass_hz() -> None:

@@ -54,17 +54,18 @@ def loop_from_args(args: argparse.Namespace) -> Loop:
             if x is None:
                 raise MissingParameterError(
                     name, "the physical form needs --mass, --stiffness and --damping")
-        return make_physical_loop(
-            feedback,
+        si = (
             _args.domain("mass_kg")("--mass", args.mass),
             _args.domain("stiffness_n_per_m")("--stiffness", args.stiffness),
             _args.domain("damping_ns_per_m")("--damping", args.damping),
-            highpass_hz=_args.number_list("--highpass-hz", args.highpass_hz,
-                                          _args.domain("corner_hz")),
-            lowpass_hz=_args.number_list("--lowpass-hz", args.lowpass_hz,
-                                         _args.domain("corner_hz")),
-            delay_s=_args.number("--delay-s", args.delay_s, _args.domain("delay_s")) or 0.0,
         )
+        hp = _args.number_list("--highpass-hz", args.highpass_hz, _args.domain("corner_hz"))
+        lp = _args.number_list("--lowpass-hz", args.lowpass_hz, _args.domain("corner_hz"))
+        t = _args.number("--delay-s", args.delay_s, _args.domain("delay_s")) or 0.0
+        try:
+            return make_physical_loop(feedback, *si, highpass_hz=hp, lowpass_hz=lp, delay_s=t)
+        except ParameterError as exc:  # a derived quantity: name the flags as typed
+            raise _as_flags(exc) from None
     given_si = [f for f, x in zip(("--highpass-hz", "--lowpass-hz", "--delay-s"),
                                   (args.highpass_hz, args.lowpass_hz, args.delay_s), strict=True)
                 if x is not None]
@@ -88,6 +89,20 @@ def loop_from_args(args: argparse.Namespace) -> Loop:
         lowpass=_args.number_list("--lowpass", args.lowpass, _args.domain("beta")),
         delay=_args.number("--delay", args.delay, _args.domain("tau")) or 0.0,
     )
+
+
+_FLAGS = {"highpass_hz": "--highpass-hz", "lowpass_hz": "--lowpass-hz", "delay_s": "--delay-s",
+          "mass_kg, stiffness_n_per_m, damping_ns_per_m": "--mass, --stiffness, --damping"}
+
+
+def _as_flags(exc: ParameterError) -> ParameterError:
+    """``exc`` with the library's parameter name replaced by the flag the user typed."""
+    base, _, index = exc.name.partition("[")
+    flag = _FLAGS.get(base)
+    if flag is None:
+        return exc
+    name = f"{flag} value {int(index.rstrip(']')) + 1}" if index else flag
+    return ParameterError(name, exc.value, exc.allowed, exc.reason)
 
 
 def to_json(lim: StabilityLimits, loop: Loop) -> dict[str, Any]:
