@@ -26,8 +26,6 @@ from scipy.optimize import brentq
 
 from .._results import SKIP, DictResult
 from .._types import FloatArray
-from ..blocks import Block
-from ..errors import ModelError
 from ..loop import Loop
 from . import measured_bounds as mb
 from .measured import Measured
@@ -37,6 +35,7 @@ from .measured_limits import (
     _analytic_factors,
     measured_limits,
     measured_terms,
+    split_chain,
 )
 
 _TWO_PI = 2.0 * math.pi
@@ -113,18 +112,8 @@ class MeasuredMargins(DictResult):
 
 
 def _split(loop: Loop) -> tuple[Any, Any, list[Measured], float, float]:
-    measured: list[Measured] = []
-    analytic: list[Block] = []
-    for b in loop.chain:
-        if b.is_analytic:
-            analytic.append(b)
-        elif isinstance(b, Measured):
-            measured.append(b)
-        else:
-            raise ModelError(f"unsupported non-analytic block {b.label()}")
-    if not measured:
-        raise ModelError("the loop has no measured block: use vibstab.margins")
-    f = _analytic_factors(Loop(loop.plant, loop.feedback, tuple(analytic)))
+    analytic, measured = split_chain(loop)
+    f = _analytic_factors(Loop(loop.plant, loop.feedback, analytic))
     lo = max(m.omega_min for m in measured)
     hi = min(m.omega_max for m in measured)
     return f, measured_terms(f, measured), measured, lo, hi
