@@ -110,9 +110,6 @@ def odd_levels(lo: float, hi: float) -> list[float]:
     return [(2 * m + 1) * _PI for m in range(m0, m1 + 1)]
 
 
-_levels = odd_levels
-
-
 def count_levels(lo: float, hi: float) -> float:
     """How many odd multiples of pi lie in ``[lo, hi]`` (``inf`` if not finite).
 
@@ -204,9 +201,6 @@ def bracketed_root(
     return root if abs(left) <= tol.NOTCH_RTOL * max(rate, 1.0) * root else None
 
 
-_refine = bracketed_root
-
-
 def search(
     f: PhaseModel,
     w1: float,
@@ -255,9 +249,6 @@ def search(
         pm = _phase1(f, m)
         stack.append((m, b, pm, pb, depth + 1))
         stack.append((a, m, pa, pm, depth + 1))
-
-
-_search = search
 
 
 def initial_grid(f: PhaseModel, w_lo: float, w_hi: float, per_decade: int = 4) -> FloatArray:

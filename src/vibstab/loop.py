@@ -80,6 +80,22 @@ class Loop:
 
         Acceleration plus one leaky integrator is velocity feedback; plus two,
         displacement feedback.
+
+        Parameters
+        ----------
+        plant : Plant
+            The mass-spring-damper the loop is closed around.
+        sensor : {"acceleration", "velocity", "displacement"}
+            The quantity the sensor measures.
+        chain : iterable of Block, default ()
+            The instrument blocks from sensor to actuator; each
+            :class:`LeakyIntegrator` in it moves the fed-back quantity one step
+            towards displacement.
+
+        Raises
+        ------
+        ModelError
+            If the integrators would integrate past displacement.
         """
         v.choice("sensor", sensor, QUANTITIES)
         blocks = tuple(chain)
@@ -144,7 +160,13 @@ class Loop:
         return np.atleast_1d(num), den
 
     def l0(self, Omega: ArrayLike) -> ComplexArray:
-        """Open-loop response at unit normalised gain, ``L0(j Omega)``."""
+        """Open-loop response at unit normalised gain, ``L0(j Omega)``.
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (dimensionless, >= 0); any shape.
+        """
         W = np.asarray(Omega, dtype=float)
         p = 1j * W
         out = _BASE_GAIN[self.feedback] * p ** _BASE_ZEROS[self.feedback] / (
@@ -155,11 +177,29 @@ class Loop:
         return np.asarray(out, dtype=complex)
 
     def open_loop(self, Omega: ArrayLike, gain: float) -> ComplexArray:
-        """Open-loop response ``g L0(j Omega)`` at normalised gain ``gain``."""
+        """Open-loop response ``g L0(j Omega)`` at normalised gain ``gain``.
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (dimensionless, >= 0); any shape.
+        gain : float
+            Normalised feedback gain ``g`` in the loop's :attr:`gain_unit` (``g/m``,
+            ``g/c_crit`` or ``g/k``); any real value, 0 is the open plant.
+        """
         return np.asarray(gain * self.l0(Omega))
 
     def closed_loop_mobility(self, Omega: ArrayLike, gain: float) -> ComplexArray:
-        """Closed-loop non-dimensional mobility ``G / (1 + g L0)`` (Eq. 1)."""
+        """Closed-loop non-dimensional mobility ``G / (1 + g L0)`` (Eq. 1).
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (dimensionless, >= 0); any shape.
+        gain : float
+            Normalised feedback gain ``g`` in the loop's :attr:`gain_unit` (``g/m``,
+            ``g/c_crit`` or ``g/k``); any real value, 0 is the open plant.
+        """
         W = np.asarray(Omega, dtype=float)
         return np.asarray(self.plant.mobility(W) / (1.0 + gain * self.l0(W)))
 
@@ -168,15 +208,35 @@ class Loop:
         return replace(self, chain=())
 
     def with_plant(self, plant: Plant) -> Loop:
-        """The same loop around another plant."""
+        """The same loop around another plant.
+
+        Parameters
+        ----------
+        plant : Plant
+            The new plant; feedback quantity and chain are kept.
+        """
         return replace(self, plant=plant)
 
     def gain_to_si(self, gain: float) -> float:
-        """Convert a normalised gain to SI (kg, N s/m or N/m); needs a physical plant."""
+        """Convert a normalised gain to SI (kg, N s/m or N/m); needs a physical plant.
+
+        Parameters
+        ----------
+        gain : float
+            Normalised gain in :attr:`gain_unit`; it is multiplied by ``m``,
+            ``c_crit = 2 sqrt(k m)`` or ``k`` for acceleration, velocity or
+            displacement feedback.
+        """
         return gain * self._si_scale()
 
     def gain_from_si(self, gain_si: float) -> float:
-        """Convert an SI gain (kg, N s/m or N/m) to the normalised gain."""
+        """Convert an SI gain (kg, N s/m or N/m) to the normalised gain.
+
+        Parameters
+        ----------
+        gain_si : float
+            Gain in :attr:`si_unit` (kg, N s/m or N/m); needs a physical plant.
+        """
         return gain_si / self._si_scale()
 
     def _si_scale(self) -> float:
@@ -188,7 +248,13 @@ class Loop:
         return pl._require_physical()[1]
 
     def frequency_to_hz(self, Omega: float) -> float:
-        """Convert a normalised frequency to Hz; needs a physical plant."""
+        """Convert a normalised frequency to Hz; needs a physical plant.
+
+        Parameters
+        ----------
+        Omega : float
+            Normalised frequency ``omega / omega_n``; the result is ``Omega f_n``.
+        """
         return Omega * self.plant.natural_frequency_hz
 
     def rational_tf(self, pade_order: int | None = None) -> tuple[FloatArray, FloatArray]:
@@ -197,6 +263,17 @@ class Loop:
         A delay is included only as its Pade approximant of order ``pade_order``; a
         loop with a delay and no ``pade_order`` is refused rather than silently
         returned without its delay.
+
+        Parameters
+        ----------
+        pade_order : int, optional
+            Order of the Pade approximant of the delay (:func:`pade_delay`); needed
+            when the loop has one, ignored otherwise.
+
+        Returns
+        -------
+        num, den : numpy.ndarray
+            Coefficients in ``p``, highest power first.
 
         Raises
         ------
@@ -249,7 +326,11 @@ class Loop:
     def to_lti(self, pade_order: int | None = None) -> Any:
         """``L0`` as a ``scipy.signal.TransferFunction`` (continuous time, in ``p``).
 
-        ``pade_order`` as for :meth:`to_control`.
+        Parameters
+        ----------
+        pade_order : int, optional
+            Needed for a loop with a delay: the order of its Pade approximant, as for
+            :meth:`to_control`.
 
         Examples
         --------
@@ -403,6 +484,31 @@ def make_physical_loop(
     number is one filter). Every value is checked against its domain as given
     (:data:`vibstab._validate.DOMAINS`); a corner or delay whose normalised value
     (``alpha``, ``beta``, ``tau``) falls outside its domain is reported in Hz or s.
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        Fed-back quantity.
+    mass_kg : float
+        Mass ``m`` in kg, in [1e-9, 1e9].
+    stiffness_n_per_m : float
+        Stiffness ``k`` in N/m, in [1e-6, 1e12].
+    damping_ns_per_m : float
+        Viscous damping ``c`` in N s/m, in [1e-9, 1e9] (the derived ``zeta`` must be in
+        [1e-9, 1000]).
+    highpass_hz : float or sequence of float, default ()
+        Corner of each first-order high-pass filter in Hz; ``f_n / f_c`` must lie in
+        alpha's domain [1e-6, 1e8]. At most 20 filters.
+    lowpass_hz : float or sequence of float, default ()
+        Corner of each first-order low-pass filter in Hz; ``f_lp / f_n`` must lie in
+        beta's domain [1e-6, 1e8]. At most 20 filters.
+    delay_s : float, default 0.0
+        Pure delay in seconds: 0, or with ``tau = T f_n`` in [1e-9, 100].
+
+    Returns
+    -------
+    Loop
+        The loop around the physical plant (:meth:`Loop.gain_to_si` converts gains).
 
     Examples
     --------
