@@ -110,6 +110,15 @@ def wait_changed(page: Any, selector: str, old: str) -> None:
         arg=[selector, old])
 
 
+POLES_AT = ("(g) => { const gd = document.querySelector('#poles .js-plotly-plot'); "
+            "return gd && gd.data && gd.data.length > 2 && gd.data[2].name.endsWith(g); }")
+
+
+def wait_poles(page: Any, gain: float) -> None:
+    """Wait until the pole map shows the poles at ``gain``."""
+    page.wait_for_function(POLES_AT, arg=f"= {gain:.6g}")
+
+
 def max_gain(page: Any) -> float:
     return float(text(page, "#max-gain"))
 
@@ -126,7 +135,9 @@ def test_preset_shows_library_max_gain(page: Any, server: Server) -> None:
         assert exact is not None
         assert f"{max_gain(page):.6g}" == f"{exact:.6g}"
         assert text(page, "#verdict").startswith("stable")  # 99.9 % of the max gain
-        poles = vs.closed_loop_poles(loop, pf.FRACTION * exact).poles
+        gain = pf.FRACTION * exact
+        wait_poles(page, gain)
+        poles = vs.closed_loop_poles(loop, gain).poles
         drawn = page.evaluate("document.querySelector('#poles .js-plotly-plot').data[2].x")
         assert len(drawn) == sum(2 if p.imag != 0 else 1 for p in poles)
         assert max(drawn) == pytest.approx(poles[0].real, rel=1e-9)
@@ -223,9 +234,14 @@ def test_downloaded_toml_gives_the_same_max_gain(page: Any, server: Server, tmp_
     assert saved["gain_fraction"] == pytest.approx(0.5, rel=1e-12)
 
 
-def _slider_moves(page: Any, n: int) -> list[float]:
-    """Seconds from a key press on the slider to the re-rendered page, for ``n`` moves."""
-    out = []
+PAINTED = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
+
+
+def _slider_moves(page: Any, n: int) -> tuple[list[float], list[float]]:
+    """Seconds from a key press on the slider to the re-rendered results, limits and
+    Nyquist and mobility plots (first list), and to the pole map and the time response
+    too (second list), for ``n`` moves."""
+    main, full = [], []
     thumb = page.locator("[role=slider]")
     for _ in range(n):
         old_gain = page.input_value("#gain")
@@ -234,12 +250,19 @@ def _slider_moves(page: Any, n: int) -> list[float]:
         thumb.press("ArrowRight")
         wait_changed(page, "#gain", old_gain)
         wait_changed(page, "#nyquist .legend", old_plot)  # the plot is redrawn too
-        page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
-                      "requestAnimationFrame(r)))")  # and painted
-        out.append(time.perf_counter() - t0)
+        page.evaluate(PAINTED)  # and painted
+        main.append(time.perf_counter() - t0)
         gain = float(page.input_value("#gain"))
+        wait_poles(page, gain)
+        page.evaluate(PAINTED)
+        full.append(time.perf_counter() - t0)
         assert f"= {gain:.6g}" in text(page, "#verdict")
-    return out
+    return main, full
+
+
+def _summary(t: list[float]) -> dict[str, Any]:
+    return {"median_ms": round(1e3 * statistics.median(t)), "max_ms": round(1e3 * max(t)),
+            "all_ms": [round(1e3 * x) for x in t]}
 
 
 def test_slider_timings_recorded(page: Any, server: Server, tmp_path: Path,
@@ -252,10 +275,9 @@ def test_slider_timings_recorded(page: Any, server: Server, tmp_path: Path,
         open_view(page, server.url + "?" + query)
         page.locator("[role=slider]").press("ArrowRight")  # warm the caches of this loop
         page.wait_for_load_state("networkidle")
-        t = _slider_moves(page, 6)
-        timings[name] = {"median_ms": round(1e3 * statistics.median(t)),
-                         "max_ms": round(1e3 * max(t)),
-                         "all_ms": [round(1e3 * x) for x in t]}
+        main, full = _slider_moves(page, 6)
+        timings[name] = {"results and Nyquist/mobility": _summary(main),
+                         "with poles and time response": _summary(full)}
     record_property("slider_timings", timings)
     print("slider re-render timings:", json.dumps(timings))
     out = os.environ.get("VIBSTAB_APP_TIMINGS")
@@ -266,7 +288,7 @@ def test_slider_timings_recorded(page: Any, server: Server, tmp_path: Path,
     shot = Path(os.environ.get("VIBSTAB_APP_SCREENSHOT") or tmp_path / "app.png")
     page.screenshot(path=str(shot), full_page=True)
     assert shot.stat().st_size > 10000
-    assert all(len(v["all_ms"]) == 6 for v in timings.values())
+    assert all(len(x["all_ms"]) == 6 for v in timings.values() for x in v.values())
 
 
 def test_cannot_assess_in_time(browser: Any) -> None:

@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import vibstab as vs
-from vibstab.app.compute import CannotAssessInTime, ComputationError, Worker, analyse
+from vibstab.app.compute import CannotAssessInTime, ComputationError, Worker, analyse, dynamics
 from vibstab.app.export import results_dict, rig_toml
 from vibstab.app.presets import PRESETS, preset
 from vibstab.app.state import (
@@ -145,6 +145,8 @@ def test_query_messages(query: str, key: str, text: str) -> None:
      "integrator"),
     (Form(blocks=(BlockForm("lowpass2", "5", "-0.1"),)), "block-0", "damping must be"),
     (Form(gain_kind="gain", gain_value="0"), "gain", "gain must be a finite number > 0"),
+    (Form(zeta="1e-12"), "zeta", "zeta"),  # outside the library's domain
+    (Form(blocks=(BlockForm("highpass", "1e12"),)), "block-0", "alpha"),
     (Form(blocks=tuple(BlockForm("highpass", "10") for _ in range(13))), "blocks",
      "at most 12"),
 ])
@@ -236,16 +238,17 @@ def test_analyse_gain_kinds() -> None:
 ])
 def test_analysis_dynamics(query: str, fraction: float) -> None:
     loop = _valid(query)
-    a = analyse(loop, "gain_fraction", fraction)
+    a = dynamics(loop, analyse(loop, "gain_fraction", fraction).gain)
+    b = analyse(loop, "gain_fraction", fraction)
     assert a.poles == vs.closed_loop_poles(loop, a.gain)
     assert a.poles is not None and a.poles.certified
     # the poles agree with the Nyquist count of the engine
-    assert a.poles.stable == a.margins.stable
-    assert a.poles.unstable_count == a.nyquist.encirclements
+    assert a.poles.stable == b.margins.stable
+    assert a.poles.unstable_count == b.nyquist.encirclements
     assert a.simulation is not None
     assert a.simulation.displacement.tolist() == vs.simulate(loop, a.gain).displacement.tolist()
-    assert a.locus is not None and a.locus.max_gain == a.limits.max_gain
-    assert a.dynamics_note == ""
+    assert a.locus is not None and a.locus.max_gain == b.limits.max_gain
+    assert a.note == ""
 
 
 # --- the mode switch keeps the loop ---

@@ -27,7 +27,15 @@ from dash.exceptions import PreventUpdate
 from ..errors import VibstabError
 from ..plant import Plant
 from . import figures as fg
-from .compute import Analysis, CannotAssessInTime, ComputationError, Worker, analyse
+from .compute import (
+    Analysis,
+    CannotAssessInTime,
+    ComputationError,
+    Dynamics,
+    Worker,
+    analyse,
+    dynamics,
+)
 from .export import results_dict, rig_toml
 from .layout import PLOTS, SLIDER_MAX, SLIDER_MIN, block_label, block_rows
 from .presets import preset
@@ -90,6 +98,7 @@ def register(app: Dash, worker: Worker) -> None:
     """Add the page's callbacks to ``app``; computations run in ``worker``."""
     _register_load(app)
     _register_compute(app, worker)
+    _register_dynamics(app, worker)
     _register_exports(app, worker)
     _register_client(app)
 
@@ -260,7 +269,6 @@ def _results_table(a: Analysis) -> html.Div:
     ]
     if m.lower_gain_margin is not None:
         rows.append(_row("lower gain margin", f"{m.lower_gain_margin:.6g}"))
-    rows += _poles_rows(a)
     rows += [
         _row("phase margin", f"{_fmt(m.phase_margin_deg, 5)} deg at Omega "
                              f"{_fmt(m.crossover_frequency, 6)}"),
@@ -272,19 +280,18 @@ def _results_table(a: Analysis) -> html.Div:
                               id="compute-time")])
 
 
-def _poles_rows(a: Analysis) -> list[html.Tr]:
-    p = a.poles
+def _poles_text(d: Dynamics) -> str:
+    p = d.poles
     if p is None:
-        return []
+        return ""
     if not p.poles:
-        return [_row("closed-loop poles", "none found")]
+        return "closed-loop poles: none found"
     top = p.poles[0]
     pair = f" ± {abs(top.imag):.6g} j" if top.imag != 0.0 else ""
     cert = "certified by the encirclement count" if p.certified else f"not certified: {p.note}"
-    return [_row("closed-loop poles",
-                 f"rightmost p = {top.real:.6g}{pair} (damping ratio "
-                 f"{p.damping_ratios[0]:.4g}); {p.unstable_count} in the right half-plane; "
-                 f"{cert} ({p.method})")]
+    return (f"closed-loop poles at {d.loop.gain_unit} = {d.gain:.6g}: rightmost p = "
+            f"{top.real:.6g}{pair} (damping ratio {p.damping_ratios[0]:.4g}); "
+            f"{p.unstable_count} in the right half-plane; {cert} ({p.method})")
 
 
 def _register_compute(app: Dash, worker: Worker) -> None:
@@ -297,8 +304,7 @@ def _register_compute(app: Dash, worker: Worker) -> None:
         Output("gain-slider", "value"), Output("gain", "value"), Output("gain-source", "data"),
         Output("gain-label", "children"), Output("gain-fraction", "children"),
         Output("normalised-fields", "style"), Output("physical-fields", "style"),
-        Output("nyquist-key", "data"), Output("poles", "figure"), Output("time", "figure"),
-        Output("dynamics-note", "children"),
+        Output("nyquist-key", "data"), Output("dynamics-request", "data"),
     ]
 
     @app.callback(
@@ -320,7 +326,10 @@ def _register_compute(app: Dash, worker: Worker) -> None:
         form = Form(str(feedback or ""), "physical" if physical else "normalised",
                     str(zeta or ""), str(mass or ""), str(stiffness or ""),
                     str(damping or ""), _blocks(kinds, values, dampings), kind, gain_value)
-        valid, messages = validate(form)
+        try:
+            valid, messages = validate(form)
+        except Exception as exc:  # a message beside the chain, never an error page
+            valid, messages = None, {"blocks": f"cannot read the loop: {exc}"}
         for key, text in messages.items():
             errors.setdefault(key, text)
         field_errors = [errors.pop(f, "") for f in FIELDS]
@@ -337,7 +346,7 @@ def _register_compute(app: Dash, worker: Worker) -> None:
             empty = fg.empty_figure(msg)
             return (*field_errors, block_errors, msg, "verdict unknown", "", "", "",
                     empty, empty, query, no_update, no_update, source_out, label, "",
-                    *styles, None, empty, empty, "")
+                    *styles, None, None)
         try:
             a: Analysis = worker.run(analyse, valid.loop, valid.gain_kind, valid.gain_value)
         except CannotAssessInTime as exc:
@@ -363,13 +372,45 @@ def _register_compute(app: Dash, worker: Worker) -> None:
         # the locus is the loop's alone: when only the gain moved, only -1/g moves
         key = form_to_query(replace(form, gain_kind="gain_fraction", gain_value=""))
         gain_only = props.keys() <= {"gain-slider.value", "gain.value"}
-        patch = gain_only and drawn == key
-        nyquist = fg.nyquist_patch(a) if patch else fg.nyquist_figure(a)
-        poles = fg.poles_patch(a) if patch and a.locus is not None else fg.poles_figure(a)
+        nyquist = fg.nyquist_patch(a) if gain_only and drawn == key else fg.nyquist_figure(a)
+        request = {"query": query, "gain": a.gain, "key": key}
         return (*field_errors, block_errors, verdict, cls, max_gain,
                 f" {lim.gain_unit}", _results_table(a), nyquist,
                 fg.mobility_figure(a), query, slider_out, gain_out, source_out, label,
-                frac_text, *styles, key, poles, fg.time_figure(a), a.dynamics_note)
+                frac_text, *styles, key, request)
+
+
+def _register_dynamics(app: Dash, worker: Worker) -> None:
+    """Poles and time response: after the main results, so that those show first."""
+
+    @app.callback(
+        Output("poles", "figure"), Output("time", "figure"), Output("poles-summary", "children"),
+        Output("dynamics-note", "children"), Output("poles-key", "data"),
+        Input("dynamics-request", "data"), State("poles-key", "data"),
+    )
+    def dynamics_panels(request: Any, drawn: Any) -> tuple[Any, ...]:
+        if not request:
+            empty = fg.empty_figure("no loop to show")
+            return empty, empty, "", "", None
+        try:
+            form, _ = form_from_query(str(request["query"]))
+            valid, _ = validate(form)
+            if valid is None:
+                raise PreventUpdate
+            d: Dynamics = worker.run(dynamics, valid.loop, float(request["gain"]))
+        except PreventUpdate:
+            raise
+        except Exception as exc:  # shown on the page; the server keeps serving
+            verdict = "cannot assess in time" if isinstance(exc, CannotAssessInTime) else (
+                "cannot assess")
+            empty = fg.empty_figure(verdict)
+            return empty, empty, "", f"{verdict}: {exc}", None
+        key = request["key"]
+        poles = (fg.poles_patch(d) if drawn == key and d.locus is not None
+                 else fg.poles_figure(d))
+        return (poles, fg.time_figure(d), _poles_text(d),
+                f"{d.note} (computed in {1e3 * d.seconds:.0f} ms)" if d.note
+                else f"computed in {1e3 * d.seconds:.0f} ms", key if d.locus else None)
 
 
 def _cannot(field_errors: list[str], block_errors: list[str], verdict: str, why: str,
@@ -378,7 +419,7 @@ def _cannot(field_errors: list[str], block_errors: list[str], verdict: str, why:
     empty = fg.empty_figure(verdict)
     return (*field_errors, block_errors, verdict, "verdict unknown", "?", "",
             html.Div(why, className="note"), empty, empty, query, no_update, no_update,
-            source, label, "", *styles, None, empty, empty, "")
+            source, label, "", *styles, None, None)
 
 
 def _register_exports(app: Dash, worker: Worker) -> None:

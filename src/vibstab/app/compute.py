@@ -92,14 +92,6 @@ class Analysis:
         The closed-loop mobility at ``gain`` (Eq. 1) at ``frequency``.
     plant_mobility : numpy.ndarray
         The uncontrolled plant's mobility (Eq. 2) at the same frequencies.
-    poles : ClosedLoopPoles or None
-        The closed-loop poles at ``gain`` (:func:`vibstab.closed_loop_poles`).
-    locus : RootLocus or None
-        The root locus over :data:`LOCUS_GAINS` gains (:func:`vibstab.root_locus`).
-    simulation : Simulation or None
-        The impulse response at ``gain`` (:func:`vibstab.simulate`).
-    dynamics_note : str
-        Why a dynamics result is missing (the library's message), or "".
     seconds : float
         Time the computation took in the worker.
     """
@@ -113,10 +105,6 @@ class Analysis:
     frequency: FloatArray
     mobility: ComplexArray
     plant_mobility: ComplexArray
-    poles: ClosedLoopPoles | None
-    locus: RootLocus | None
-    simulation: Simulation | None
-    dynamics_note: str
     seconds: float
 
     @property
@@ -143,9 +131,51 @@ def _root_locus(loop: Loop) -> RootLocus:
     return root_locus(loop, ref * np.geomspace(1e-3, top, LOCUS_GAINS), limits=lim)
 
 
-def _dynamics(loop: Loop, gain: float) -> tuple[
-        ClosedLoopPoles | None, RootLocus | None, Simulation | None, str]:
-    """Poles, root locus and impulse response, each None with the reason if it fails."""
+@dataclass(frozen=True)
+class Dynamics:
+    """The closed-loop dynamics the page shows for one loop at one gain.
+
+    Attributes
+    ----------
+    loop : Loop
+        The loop.
+    limits : StabilityLimits
+        Its exact limits (for the critical pair).
+    gain : float
+        The normalised gain.
+    poles : ClosedLoopPoles or None
+        The closed-loop poles at ``gain`` (:func:`vibstab.closed_loop_poles`).
+    locus : RootLocus or None
+        The root locus over :data:`LOCUS_GAINS` gains (:func:`vibstab.root_locus`).
+    simulation : Simulation or None
+        The impulse response at ``gain`` (:func:`vibstab.simulate`).
+    note : str
+        Why a result is missing (the library's message), or "".
+    seconds : float
+        Time the computation took in the worker.
+    """
+
+    loop: Loop
+    limits: StabilityLimits
+    gain: float
+    poles: ClosedLoopPoles | None
+    locus: RootLocus | None
+    simulation: Simulation | None
+    note: str
+    seconds: float
+
+
+def dynamics(loop: Loop, gain: float) -> Dynamics:
+    """Poles, root locus and impulse response at ``gain``; None with the reason if one fails.
+
+    Examples
+    --------
+    >>> from vibstab import make_loop
+    >>> d = dynamics(make_loop("velocity", 0.05, highpass=2, alpha=10.0), 5.0)
+    >>> d.poles.stable, d.poles.certified, d.note
+    (True, True, '')
+    """
+    t0 = time.perf_counter()
     lim = _limits(loop)
     notes: list[str] = []
     poles: ClosedLoopPoles | None = None
@@ -163,7 +193,8 @@ def _dynamics(loop: Loop, gain: float) -> tuple[
         sim = simulate(loop, gain)
     except VibstabError as exc:
         notes.append(f"time response: {exc}")
-    return poles, locus, sim, "; ".join(notes)
+    return Dynamics(loop, lim, gain, poles, locus, sim, "; ".join(notes),
+                    time.perf_counter() - t0)
 
 
 def reference_gain(limits: StabilityLimits) -> float:
@@ -202,7 +233,6 @@ def analyse(loop: Loop, gain_kind: GainKind, gain_value: float) -> Analysis:
     else:
         gain = gain_value
     W = frequency_grid(loop, (gain,), n=GRID_POINTS, limits=lim)
-    poles, locus, sim, note = _dynamics(loop, gain)
     return Analysis(
         loop=loop,
         limits=lim,
@@ -213,10 +243,6 @@ def analyse(loop: Loop, gain_kind: GainKind, gain_value: float) -> Analysis:
         frequency=W,
         mobility=loop.closed_loop_mobility(W, gain),
         plant_mobility=loop.plant.mobility(W),
-        poles=poles,
-        locus=locus,
-        simulation=sim,
-        dynamics_note=note,
         seconds=time.perf_counter() - t0,
     )
 
@@ -316,5 +342,5 @@ class Worker:
             self._kill()
 
 
-__all__ = ["DEFAULT_TIMEOUT_S", "Analysis", "CannotAssessInTime", "ComputationError", "Worker",
-           "analyse", "reference_gain"]
+__all__ = ["DEFAULT_TIMEOUT_S", "Analysis", "CannotAssessInTime", "ComputationError", "Dynamics",
+           "Worker", "analyse", "dynamics", "reference_gain"]

@@ -21,7 +21,7 @@ import numpy as np
 from dash import Patch
 
 from .._types import ArrayLike
-from .compute import Analysis
+from .compute import Analysis, Dynamics
 
 Figure = dict[str, Any]
 _BLUE, _RED, _GREEN, _GREY = "#1f77b4", "#d62728", "#2ca02c", "#7f7f7f"
@@ -160,13 +160,13 @@ def mobility_figure(a: Analysis) -> Figure:
     return {"data": data, "layout": layout}
 
 
-def _pole_view(a: Analysis) -> float:
+def _pole_view(a: Dynamics) -> float:
     """Half-size of the pole map's view: around the plant's poles and the critical pair."""
     crit = a.limits.critical_frequency
     return 2.0 * max(1.0, crit if crit is not None and np.isfinite(crit) else 1.0)
 
 
-def _current_poles(a: Analysis) -> dict[str, Any]:
+def _current_poles(a: Dynamics) -> dict[str, Any]:
     p = np.asarray(a.poles.poles if a.poles is not None else [], dtype=complex)
     both = np.concatenate([p, np.conj(p[p.imag != 0.0])])
     colours = [_RED if z.real > 0 else _BLUE for z in both]
@@ -175,7 +175,7 @@ def _current_poles(a: Analysis) -> dict[str, Any]:
             "name": name, "marker": {"color": colours, "size": 11, "symbol": "x"}}
 
 
-def poles_figure(a: Analysis) -> Figure:
+def poles_figure(a: Dynamics) -> Figure:
     """Root locus (grey), the critical pair at the max gain, and the poles at the gain."""
     data: list[dict[str, Any]] = []
     rl = a.locus
@@ -214,7 +214,7 @@ def poles_figure(a: Analysis) -> Figure:
     return {"data": data, "layout": layout}
 
 
-def poles_patch(a: Analysis) -> Patch:
+def poles_patch(a: Dynamics) -> Patch:
     """The change of :func:`poles_figure` when only the gain changed: the current poles."""
     patch = Patch()
     for key, value in _current_poles(a).items():
@@ -222,16 +222,17 @@ def poles_patch(a: Analysis) -> Patch:
     return patch
 
 
-def time_figure(a: Analysis) -> Figure:
+def time_figure(a: Dynamics) -> Figure:
     """The impulse response of the closed loop at the gain (displacement)."""
     sim = a.simulation
     if sim is None:
-        return empty_figure("no time response: " + a.dynamics_note)
+        return empty_figure("no time response: " + a.note)
+    stable = a.poles.stable if a.poles is not None else True
     physical = a.loop.plant.is_physical
     t = sim.time_s if physical else sim.time
     x = sim.si()["displacement"] if physical else sim.displacement
     data = [_line(t, x, f"displacement, {a.loop.gain_unit} = {a.gain:.6g} ({sim.method})",
-                  line={"color": _BLUE if a.margins.stable else _RED},
+                  line={"color": _BLUE if stable else _RED},
                   hovertemplate="%{x:.4g}: %{y:.4g}<extra></extra>")]
     layout = {
         **_LAYOUT,

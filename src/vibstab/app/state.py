@@ -336,11 +336,17 @@ def validate(form: Form) -> tuple[Valid | None, dict[str, str]]:
         k = _number(err, "stiffness", "stiffness", form.stiffness, "positive")
         c = _number(err, "damping", "damping", form.damping, "positive")
         if m is not None and k is not None and c is not None:
-            plant = Plant.physical(m, k, c)
+            try:
+                plant = Plant.physical(m, k, c)
+            except VibstabError as exc:
+                err.add("damping", str(exc))
     else:
         z = _number(err, "zeta", "zeta", form.zeta, "positive")
         if z is not None:
-            plant = Plant(z)
+            try:
+                plant = Plant(z)
+            except VibstabError as exc:
+                err.add("zeta", str(exc))
     blocks = [_block(err, i, b, form.mode, plant) for i, b in enumerate(form.blocks)]
     gain = _gain(err, form)
     if err.messages or plant is None or feedback is None or gain is None:
