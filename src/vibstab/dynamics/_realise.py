@@ -197,7 +197,8 @@ class CharFunction:
         """Newton's method from each ``p0``; returns the roots and a converged mask.
 
         A root is accepted when the last step is below ``1e-13 (1 + |p|)`` and the
-        residual is below ``1e-10`` of the size of the terms that cancel in it.
+        residual is below ``1e-10`` of the size of the terms that cancel in it, or
+        below what a rounding of ``p`` by ``1e-12 (1 + |p|)`` leaves.
         """
         p = np.array(p0, dtype=complex)
         done = np.zeros(p.shape, dtype=bool)
@@ -215,10 +216,13 @@ class CharFunction:
             small = np.abs(step) <= 1e-13 * (1.0 + np.abs(p[idx]))
             done[idx[small | bad]] = True
             ok[idx[small & ~bad]] = True
-        P, _, E, _ = self.terms(p)
+        P, dP, E, dE = self.terms(p)
         with np.errstate(all="ignore"):
-            resid = np.abs(P + E) / (np.abs(P) + np.abs(E))
-        ok &= np.isfinite(resid) & (resid <= 1e-10)
+            # the residual allowed: 1e-10 of the terms, or what rounding p itself
+            # leaves (near an open-loop pole both terms are small)
+            allowed = 1e-10 * (np.abs(P) + np.abs(E)) + 1e-12 * (1.0 + np.abs(p)) * np.abs(dP + dE)
+            good = np.abs(P + E) <= allowed
+        ok &= np.isfinite(allowed) & good
         return p, ok
 
 

@@ -138,9 +138,9 @@ def run(
 ) -> FloatArray:
     """Outputs at steps ``0, every, 2 every, ...`` below ``steps``: shape (4, count).
 
-    ``nu`` is the held primary force per step (None: zero). Small maps run in
-    chunks with precomputed powers of ``M`` (a handful of matrix products per
-    chunk); large ones step by step with a sparse ``M``.
+    ``nu`` is the held primary force per step (None: zero). Long runs of maps up
+    to 2,000 states go in chunks with precomputed powers of ``M`` (a handful of
+    matrix products per chunk); others step by step with a sparse ``M``.
     """
     count = (steps - 1) // every + 1
     out = np.empty((4, count))
@@ -149,7 +149,8 @@ def run(
         out[:, 0] = sm.Co @ s0 + sm.Do @ forcing0
         s = sm.M @ s0 + sm.E @ forcing0
         if steps > 1:
-            if sm.size <= 2000:
+            # chunks cost about (4 L + 6 d) d^2 to set up: worth it for long runs
+            if sm.size <= 2000 and steps > 20 * sm.size:
                 _run_chunks(sm, steps, every, nu, s, out)
             else:
                 _run_sparse(sm, steps, every, nu, s, out)
