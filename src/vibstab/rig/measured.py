@@ -260,7 +260,12 @@ class Measured(Block):
 
     @property
     def bound_outside(self) -> float:
-        """The bound of ``|H|`` outside the measured range used by the limits."""
+        """The stated bound of ``|H|`` outside the range, else the largest measured one.
+
+        This is the bound of ``measured_limits(..., outside="peak")``; the default
+        (``"end"``) bounds each side by the magnitude at that end
+        (:mod:`vibstab.rig.measured_bounds`).
+        """
         if self.max_magnitude_outside is not None:
             return float(self.max_magnitude_outside)
         return self.max_magnitude
@@ -274,11 +279,25 @@ class Measured(Block):
         return np.asarray(np.where(self._inside(W), out, np.nan))
 
     def logmag(self, Omega: ArrayLike) -> FloatArray:
-        """Interpolated ``log |H|``; NaN outside the measured range."""
+        """Interpolated ``log |H|``; NaN outside the measured range.
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (> 0); any shape. Values
+            outside the measured range give NaN.
+        """
         return self._interp(Omega, self._log_mag)
 
     def phase(self, Omega: ArrayLike) -> FloatArray:
-        """Interpolated unwrapped phase (rad); NaN outside the measured range."""
+        """Interpolated unwrapped phase (rad); NaN outside the measured range.
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (> 0); any shape. Values
+            outside the measured range give NaN.
+        """
         return self._interp(Omega, self._phase)
 
     def _inside(self, W: FloatArray) -> FloatArray:
@@ -286,7 +305,14 @@ class Measured(Block):
         return np.asarray((self.Omega[0] * (1 - tol) <= W) & (self.Omega[-1] * (1 + tol) >= W))
 
     def response(self, Omega: ArrayLike) -> ComplexArray:
-        """Interpolated response at normalised frequencies; NaN outside the range."""
+        """Interpolated response at normalised frequencies; NaN outside the range.
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (> 0); any shape. Values
+            outside the measured range give NaN.
+        """
         return np.asarray(np.exp(self.logmag(Omega) + 1j * self.phase(Omega)))
 
     def label(self) -> str:  # noqa: D102
