@@ -166,6 +166,12 @@ def test_editing_a_block_updates_the_verdict(page: Any, server: Server) -> None:
     exact = vs.stability_limits(vs.make_loop("velocity", 0.05, highpass=2, alpha=10.0))
     assert exact.max_gain is not None
     assert max_gain(page) == pytest.approx(exact.max_gain, rel=1e-9)
+    # the physical form: the same loop around a plant of 1 kg and 1 Hz, corners in Hz
+    page.get_by_text("physical (SI)").click()
+    page.wait_for_function("document.getElementById('mass').value === '1'")
+    assert page.input_value(block("block-value", 0)) == "0.1"
+    page.wait_for_function("location.search.includes('highpass_hz=0.1,0.1')")
+    assert max_gain(page) == pytest.approx(exact.max_gain, rel=1e-9)
 
 
 def test_url_round_trip_restores_the_view(page: Any, browser: Any, server: Server) -> None:
@@ -285,6 +291,9 @@ def test_slider_timings_recorded(page: Any, server: Server, tmp_path: Path,
         Path(out).write_text(json.dumps(timings, indent=2) + "\n")
     open_view(page, server.url + "?feedback=velocity&zeta=0.05&highpass=2&alpha=10"
                                  "&gain_fraction=0.9")
+    exact = vs.stability_limits(pf.fig4_loop("velocity")).max_gain
+    assert exact is not None
+    wait_poles(page, 0.9 * exact)
     shot = Path(os.environ.get("VIBSTAB_APP_SCREENSHOT") or tmp_path / "app.png")
     page.screenshot(path=str(shot), full_page=True)
     assert shot.stat().st_size > 10000

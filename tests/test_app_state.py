@@ -304,3 +304,49 @@ def test_cli_errors(argv: list[str], text: str, capsys: pytest.CaptureFixture[st
 def test_cli_binds_loopback_by_default() -> None:
     args = build_parser().parse_args(["app"])
     assert (args.host, args.port, args.open) == ("127.0.0.1", "8050", False)
+
+
+def test_serve_opens_the_browser(monkeypatch: pytest.MonkeyPatch,
+                                 capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("dash")
+    import threading
+    import webbrowser
+
+    from vibstab.app import server as sv
+
+    opened: list[str] = []
+    done = threading.Event()
+
+    class FakeServer:
+        server_port = 8123
+
+        def serve_forever(self) -> None:
+            done.wait(10)
+            raise KeyboardInterrupt
+
+        def server_close(self) -> None:
+            pass
+
+    class FakeWorker:
+        closed = False
+
+        def start(self) -> None:
+            pass
+
+        def close(self) -> None:
+            FakeWorker.closed = True
+
+    class FakeApp:
+        vibstab_worker = FakeWorker()
+
+    def fake_open(url: str) -> bool:
+        opened.append(url)
+        done.set()
+        return True
+
+    monkeypatch.setattr(sv, "make_server", lambda app, host, port: FakeServer())
+    monkeypatch.setattr(webbrowser, "open", fake_open)
+    sv.serve(FakeApp(), "127.0.0.1", 8123, open_browser=True)  # type: ignore[arg-type]
+    assert opened == ["http://127.0.0.1:8123/"]
+    assert FakeWorker.closed
+    assert "serving on http://127.0.0.1:8123/" in capsys.readouterr().out

@@ -68,8 +68,8 @@ def serve(app: Dash, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
     print(f"vibstab app: serving on {url} (Ctrl+C to stop)", flush=True)
     worker: Worker = app.vibstab_worker
     threading.Thread(target=worker.start, daemon=True).start()
-    if open_browser:
-        threading.Timer(0.5, webbrowser.open, args=(url,)).start()
+    if open_browser:  # the socket is listening: the browser's request waits for us
+        threading.Thread(target=webbrowser.open, args=(url,), daemon=True).start()
     try:
         server.serve_forever()
     except KeyboardInterrupt:
