@@ -91,3 +91,27 @@ def test_damping_vs_gain_rejects_gains_above_the_limit():
     with pytest.raises(vs.ParameterError) as exc:
         vs.damping_vs_gain(loop, [20.0, 30.0])
     assert exc.value.name == "gains"
+
+
+def test_plant_mode_at_tiny_gain_next_to_the_open_loop_pole():
+    # regression: the root is 1e-10 from the open-loop pole, where both terms of the
+    # characteristic function are small
+    loop = vs.make_loop("displacement", 0.00138636, delay=0.0388947)
+    g = 1e-7 * vs.stability_limits(loop).max_gain
+    m = vs.plant_mode(loop, g)
+    assert abs(m.poles[0] - loop.plant.poles()[0]) < 1e-6
+
+
+def test_settling_time_against_the_simulated_envelope():
+    loop = vs.make_loop("velocity", 0.02, lowpass=(3.0,), delay=0.02)
+    g = 0.3
+    m = vs.plant_mode(loop, g)
+    sim = vs.simulate(loop, g, input="impulse", duration=3 * m.settling_time)
+    x = np.abs(sim.displacement)
+    # envelope of the tail, fitted: exp(-sigma t')
+    t = sim.time * 2 * math.pi
+    half = t > t[-1] / 3
+    peaks = np.flatnonzero((x[1:-1] > x[:-2]) & (x[1:-1] >= x[2:])) + 1
+    peaks = peaks[half[peaks]]
+    sigma = -np.polyfit(t[peaks], np.log(x[peaks]), 1)[0]
+    assert math.log(50) / sigma / (2 * math.pi) == pytest.approx(m.settling_time, rel=0.01)

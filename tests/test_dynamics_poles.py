@@ -259,3 +259,14 @@ def test_many_unstable_poles_counted_beyond_the_engines_list(loop, factor):
     hits = np.flatnonzero((s[:-1] != s[1:]) & (L.real[:-1] < -1.0 / g))
     assert r.certified
     assert r.unstable_count == r.encirclement_count == 2 * hits.size >= 4
+
+
+def test_certification_fails_when_roots_are_missed(monkeypatch):
+    # a collocation grid too coarse for the unstable roots: the count disagrees
+    loop = vs.make_loop("acceleration", 0.01, lowpass=(44.0,), delay=0.11)
+    lim = vs.stability_limits(loop)
+    monkeypatch.setattr(sp, "MAX_NODES", 16)
+    r = vs.closed_loop_poles(loop, 3 * lim.max_gain, limits=lim)
+    assert not r.certified
+    assert r.unstable_count < r.encirclement_count
+    assert "missed" in r.note
