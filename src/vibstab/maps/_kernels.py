@@ -422,7 +422,15 @@ def _certify4(c0, c1, c2, c3, nc, u, index, err):  # type: ignore[no-untyped-def
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
 def _roots4(c0, c1, c2, c3, nc):  # type: ignore[no-untyped-def]
-    """:func:`_roots` on scalar coefficients: up to three roots, ascending."""
+    """Closed-form roots (ascending) for at most four scalar coefficients (NaN on failure).
+
+    Degree 3: the smallest root by Newton's method from ``u = 0``, which rises
+    monotonically to it because all three roots are real and positive (to the left
+    of the first root ``p > 0``, ``p' < 0`` and ``p'' > 0``: Newton's iterates from
+    the left stay left and increase); then deflation by that root (stable for the
+    smallest one) and the quadratic formula. Cheaper than Viete's trigonometric form
+    (no ``acos``, ``cos``); the caller refines and certifies every root on ``p``.
+    """
     nan = math.nan
     if nc == 2:
         return -c0 / c1, nan, nan
@@ -434,25 +442,31 @@ def _roots4(c0, c1, c2, c3, nc):  # type: ignore[no-untyped-def]
         u1 = q / c2
         u2 = c0 / q
         return min(u1, u2), max(u1, u2), nan
-    b, cc, d = c2 / c3, c1 / c3, c0 / c3
-    shift = b / 3.0
-    p = cc - b * shift
-    q = (2.0 * shift * shift - cc) * shift + d
-    if not p < 0.0:
+    u = 0.0
+    ok = False
+    for _ in range(60):
+        p = ((c3 * u + c2) * u + c1) * u + c0
+        dp = (3.0 * c3 * u + 2.0 * c2) * u + c1
+        un = u - p / dp
+        if not un < math.inf:  # NaN or inf
+            break
+        if un - u <= 4.0 * _EPS * un:  # converged (a step back is rounding at the root)
+            u = max(u, un)
+            ok = True
+            break
+        u = un
+    if not ok:
         return nan, nan, nan
-    m = 2.0 * math.sqrt(-p / 3.0)
-    arg = min(max(3.0 * q / (p * m), -1.0), 1.0)
-    theta = math.acos(arg) / 3.0
-    r3 = m * math.cos(theta) - shift
-    r2 = m * math.cos(theta - 2.0 * math.pi / 3.0) - shift
-    r1 = m * math.cos(theta + 2.0 * math.pi / 3.0) - shift
-    lo = min(min(r1, r2), r3)
-    hi = max(max(r1, r2), r3)
-    mid = r1 + r2 + r3 - lo - hi
-    small = -d / (mid * hi)
-    if small > 0.0 and small < math.inf:
-        lo = small
-    return lo, mid, hi
+    q2 = c3
+    q1 = c2 + u * q2
+    q0 = c1 + u * q1
+    disc = q1 * q1 - 4.0 * q0 * q2
+    if disc < 0.0:
+        return nan, nan, nan
+    q = -0.5 * (q1 + math.copysign(math.sqrt(disc), q1))
+    u1 = q / q2
+    u2 = q0 / q
+    return u, min(u1, u2), max(u1, u2)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]

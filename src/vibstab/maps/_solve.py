@@ -7,15 +7,21 @@ Two ways in:
   ``Im E(j w)/w`` (``A`` even), ``E`` the denominator of ``L0`` over its
   numerator's ``(j w)^A``. All coefficients of ``E`` are positive sums, so the
   polynomial's coefficients carry full relative accuracy; degree 1 and 2 are
-  solved in closed form, degree 3 by Viete's trigonometric form (all its roots are
-  real). The phase's monotonicity fixes which root is which level.
+  solved in closed form, degree 3 by Newton from 0 to its smallest root, deflation
+  and the quadratic formula (all its roots are real and positive). Each root is
+  refined by Newton on the polynomial and *certified* by :func:`certify_roots`: a
+  sign change, certified against rounding, within ``2^-40`` relative, with the sign
+  below that the root's rank requires. The phase's monotonicity fixes which root is
+  which level.
 * :func:`bracketed_newton`: safeguarded Newton on the phase, bisection (geometric
-  while the bracket spans more than a factor 4) whenever a step leaves the bracket.
+  while the bracket spans more than a factor 4) whenever a step leaves the bracket;
+  a root is *certified* when the phase offset there is below ``1e-12`` rad or 16
+  ulps of ``w`` times the phase rate (a lightly damped resonance): the phase being
+  strictly monotone, such a point is within that distance of the unique crossing
+  of that level. Used for delays, degrees above 3, and any polynomial root that is
+  not certified.
 
-Both finish with Newton steps on the phase itself, and a root is *certified* when
-the phase offset there is below ``1e-12`` rad or 16 ulps of ``w`` times the phase
-rate (a lightly damped resonance): the phase being strictly monotone, such a point
-is within that distance of the unique crossing of that level.
+The compiled kernels (:mod:`vibstab.maps._kernels`) take the same steps.
 """
 
 from __future__ import annotations
@@ -144,29 +150,40 @@ def certify_roots(
 def _real_cubic_roots(
     c0: FloatArray, c1: FloatArray, c2: FloatArray, c3: FloatArray
 ) -> list[FloatArray]:
-    """The three real roots, ascending, of ``c3 u^3 + c2 u^2 + c1 u + c0`` (Viete).
+    """The three real roots, ascending, of ``c3 u^3 + c2 u^2 + c1 u + c0`` (all positive).
 
-    The smallest root is recomputed from the product of the roots, ``-c0/c3``, which
-    keeps it accurate when the roots are far apart. The results are only first
-    guesses: the caller refines and certifies each (:func:`certify_roots`).
+    The smallest root by Newton's method from ``u = 0``: to the left of the first
+    root ``p > 0``, ``p' < 0`` and ``p'' > 0`` (``c_0 > 0``, three positive roots), so
+    the iterates rise monotonically to it. Then deflation by that root (stable for the
+    smallest one) and the quadratic formula. The compiled kernel
+    (``_kernels._roots4``) takes the same steps. The results are only first guesses:
+    the caller refines and certifies each (:func:`certify_roots`).
     """
-    b, c, d = c2 / c3, c1 / c3, c0 / c3
-    shift = b / 3.0
-    p = c - b * shift
-    q = (2.0 * shift * shift - c) * shift + d
-    with np.errstate(invalid="ignore", divide="ignore"):
-        m = 2.0 * np.sqrt(-p / 3.0)
-        arg = np.clip(3.0 * q / (p * m), -1.0, 1.0)
-        theta = np.arccos(arg) / 3.0
-        r3 = m * np.cos(theta) - shift
-        r2 = m * np.cos(theta - 2.0 * math.pi / 3.0) - shift
-        r1 = m * np.cos(theta + 2.0 * math.pi / 3.0) - shift
-        lo = np.minimum(np.minimum(r1, r2), r3)
-        hi = np.maximum(np.maximum(r1, r2), r3)
-        mid = r1 + r2 + r3 - lo - hi
-        small = -d / (mid * hi)
-    lo = np.where(np.isfinite(small) & (small > 0.0), small, lo)
-    return [lo, mid, hi]
+    u = np.zeros_like(c0)
+    live = np.ones(u.shape, dtype=bool)
+    ok = np.zeros(u.shape, dtype=bool)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for _ in range(60):
+            if not live.any():
+                break
+            p = ((c3 * u + c2) * u + c1) * u + c0
+            dp = (3.0 * c3 * u + 2.0 * c2) * u + c1
+            un = u - p / dp
+            finite = un < np.inf
+            conv = live & finite & (un - u <= 4.0 * _EPS * un)
+            ok |= conv
+            u = np.where(conv, np.maximum(u, un), np.where(live & finite, un, u))
+            live &= finite & ~conv
+        q1 = c2 + u * c3
+        q0 = c1 + u * q1
+        disc = q1 * q1 - 4.0 * q0 * c3
+        q = -0.5 * (q1 + np.copysign(np.sqrt(disc), q1))
+        u1 = q / c3
+        u2 = q0 / q
+    nan = np.full(u.shape, np.nan)
+    good = ok & (disc >= 0.0)
+    return [np.where(good, u, nan), np.where(good, np.minimum(u1, u2), nan),
+            np.where(good, np.maximum(u1, u2), nan)]
 
 
 def bracketed_newton(

@@ -226,8 +226,9 @@ def stability_map(
 
     * Rational chains: the crossings are the roots in ``u = w^2`` of a polynomial
       whose degree equals the number of levels; degrees 1 to 3 in closed form, then
-      certified on the phase (bracketed Newton where that fails). Higher degrees:
-      safeguarded Newton on the phase.
+      refined and certified on the polynomial by a sign change
+      (:func:`~vibstab.maps._solve.certify_roots`; bracketed Newton on the phase
+      where that fails). Higher degrees: safeguarded Newton on the phase.
     * Delay: the ``k``-th level is bracketed by
       ``(B pi/2 - L_k)/(2 pi tau) <= w_k <= (A pi/2 - L_k)/(2 pi tau)`` (and
       ``w_k > w_{k-1}``); crossings are followed until one lies beyond the
