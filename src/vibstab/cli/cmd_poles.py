@@ -29,7 +29,7 @@ def gain_from_args(args: argparse.Namespace, loop: Loop, lim: StabilityLimits) -
         raise ParameterError("/".join(given) or "--gain", "given" if given else None,
                              "exactly one of --gain, --gain-si, --gain-fraction")
     if args.gain is not None:
-        return v.positive("--gain", args.gain)
+        return _args.domain("gain")("--gain", args.gain)
     if args.gain_si is not None:
         if not loop.plant.is_physical:
             raise ParameterError("--gain-si", args.gain_si, "used with the physical form")
