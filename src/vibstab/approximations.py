@@ -54,6 +54,19 @@ def eq6a(zeta: float, alpha: float) -> tuple[float, float]:
 
     ``g_max/m = 2 zeta alpha (1 + 2 zeta/alpha + 1/alpha^2)``,
     ``Omega_c = 1/sqrt(1 + 2 zeta alpha)``.
+
+    Parameters
+    ----------
+    zeta : float
+        Damping ratio ``c / c_crit`` (> 0).
+    alpha : float
+        ``omega_n / omega_c`` of the high-pass filter (> 0); the formula is exact for
+        any value, the paper's reading of it assumes ``alpha >> 1``.
+
+    Returns
+    -------
+    max_gain, critical_frequency : float
+        ``g_max/m`` and the normalised crossing frequency ``Omega_c``.
     """
     z = v.positive("zeta", zeta)
     a = v.positive("alpha", alpha)
@@ -61,7 +74,16 @@ def eq6a(zeta: float, alpha: float) -> tuple[float, float]:
 
 
 def eq6b(zeta: float, alpha: float) -> float:
-    """Eq. (6b): ``g_max/m ~ 2 zeta alpha`` (Table 1, acceleration, one high-pass)."""
+    """Eq. (6b): ``g_max/m ~ 2 zeta alpha`` (Table 1, acceleration, one high-pass).
+
+    Parameters
+    ----------
+    zeta : float
+        Damping ratio ``c / c_crit`` (> 0).
+    alpha : float
+        ``omega_n / omega_c`` of the high-pass filter (> 0); the approximation
+        assumes ``alpha >> 1`` and ``zeta << 1``.
+    """
     return 2.0 * v.positive("zeta", zeta) * v.positive("alpha", alpha)
 
 
@@ -71,6 +93,25 @@ def table1_2(
     """Tables 1 and 2: max gain and critical frequency with ``n`` identical high-pass filters.
 
     Returns None for the cells the paper leaves empty ("—").
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        Fed-back quantity (the table's row group).
+    n_highpass : int
+        Number of identical high-pass filters, 0 to 4 (0 is the ideal loop); a count
+        the tables do not list gives None.
+    zeta : float
+        Damping ratio ``c / c_crit`` (> 0); the tables assume ``zeta << 1``.
+    alpha : float
+        ``omega_n / omega_c`` of the filters (> 0); the tables assume ``alpha >> 1``.
+
+    Returns
+    -------
+    Approximation or None
+        The cell's ``max_gain`` (in ``g/m``, ``g/c_crit`` or ``g/k``) and
+        ``critical_frequency``, or ``stable_for_all_gains`` where the paper finds
+        no limit.
     """
     z = v.positive("zeta", zeta)
     a = v.positive("alpha", alpha)
@@ -103,7 +144,17 @@ def ideal_approximation() -> Approximation:
 
 
 def table3(feedback: Quantity, zeta: float, tau: float) -> Approximation:
-    """Table 3 (Eqs 12 to 19): limits with a pure delay ``tau`` and no filters."""
+    """Table 3 (Eqs 12 to 19): limits with a pure delay ``tau`` and no filters.
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        Fed-back quantity (the table's row).
+    zeta : float
+        Damping ratio ``c / c_crit`` (> 0); the table assumes ``zeta << 1``.
+    tau : float
+        Normalised delay ``T / T_n`` (> 0); the table assumes ``tau << 1``.
+    """
     z = v.positive("zeta", zeta)
     t = v.positive("tau", tau)
     if feedback == "acceleration":
@@ -122,6 +173,12 @@ def paper_approximation(loop: Loop) -> Approximation | None:
 
     A loop matches when its chain is made only of identical high-pass filters (leaky
     integrators count by their high-pass part), or only of delays.
+
+    Parameters
+    ----------
+    loop : Loop
+        Any loop; one with measured blocks, mixed filters and delays, or low-pass
+        filters has no closed form in the paper.
     """
     if not loop.is_analytic:
         return None

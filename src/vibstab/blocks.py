@@ -61,7 +61,18 @@ class Block:
         return 0.0
 
     def response(self, Omega: ArrayLike) -> ComplexArray:
-        """Frequency response at normalised frequencies ``Omega``."""
+        """Frequency response at normalised frequencies ``Omega``.
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (dimensionless, >= 0); any shape.
+
+        Returns
+        -------
+        numpy.ndarray of complex
+            The block's response ``B(j Omega)``, with the shape of ``Omega``.
+        """
         W = np.asarray(Omega, dtype=float)
         p = 1j * W
         out = np.full(W.shape, self.gain_constant(), dtype=complex)
@@ -122,7 +133,15 @@ class HighPass(Block):
     ) -> HighPass:
         """Build from a corner frequency in Hz and the plant's natural frequency in Hz.
 
-        ``name`` is the name of the corner in error messages.
+        Parameters
+        ----------
+        corner_hz : float
+            Corner frequency ``f_c`` of the high-pass in Hz, in [1e-9, 1e12]; the
+            ratio ``alpha = f_n / f_c`` must lie in alpha's domain [1e-6, 1e8].
+        natural_frequency_hz : float
+            Natural frequency ``f_n`` of the plant in Hz (> 0).
+        name : str, default "corner_hz"
+            Name of the corner in error messages (e.g. the rig-file key).
         """
         return cls(alpha=1.0 / _hz_to_ratio(name, corner_hz, natural_frequency_hz, "alpha"))
 
@@ -174,7 +193,15 @@ class LowPass(Block):
     ) -> LowPass:
         """Build from a corner frequency in Hz and the plant's natural frequency in Hz.
 
-        ``name`` is the name of the corner in error messages.
+        Parameters
+        ----------
+        corner_hz : float
+            Corner frequency ``f_lp`` of the low-pass in Hz, in [1e-9, 1e12]; the
+            ratio ``beta = f_lp / f_n`` must lie in beta's domain [1e-6, 1e8].
+        natural_frequency_hz : float
+            Natural frequency ``f_n`` of the plant in Hz (> 0).
+        name : str, default "corner_hz"
+            Name of the corner in error messages (e.g. the rig-file key).
         """
         return cls(beta=_hz_to_ratio(name, corner_hz, natural_frequency_hz, "beta"))
 
@@ -212,6 +239,14 @@ class Delay(Block):
         """Build from a delay in seconds and the plant's natural frequency in Hz.
 
         The delay is checked as given, then ``tau = T f_n`` against its domain.
+
+        Parameters
+        ----------
+        seconds : float
+            The pure delay ``T`` in seconds: 0, or in [1e-15, 1e6] with
+            ``tau = T f_n`` in [1e-9, 100].
+        natural_frequency_hz : float
+            Natural frequency ``f_n`` of the plant in Hz (> 0).
         """
         t = v.in_domain("delay_s", seconds)
         fn = v.positive("natural_frequency_hz", natural_frequency_hz)
@@ -300,7 +335,17 @@ class Rational(Block):
     def from_s(
         cls, num: ArrayLike, den: ArrayLike, natural_frequency_hz: float
     ) -> Rational:
-        """Build from coefficients in the physical Laplace variable ``s`` (rad/s)."""
+        """Build from coefficients in the physical Laplace variable ``s`` (rad/s).
+
+        Parameters
+        ----------
+        num, den : array_like of float
+            Numerator and denominator coefficients in ``s``, highest power first
+            (as :func:`numpy.polyval`); leading zeros are trimmed, ``den`` must not
+            be all zero. The result is rescaled to ``p = s / omega_n`` and made monic.
+        natural_frequency_hz : float
+            Natural frequency ``f_n`` of the plant in Hz (> 0); ``omega_n = 2 pi f_n``.
+        """
         wn = 2.0 * math.pi * v.positive("natural_frequency_hz", natural_frequency_hz)
         n = _trim(num, "num")
         d = _trim(den, "den")

@@ -93,6 +93,19 @@ def resonances(loop: Loop, gain: float) -> list[tuple[float, float]]:
 
     The plant's resonance ``(sqrt(1 - zeta^2), zeta)`` (when ``zeta < 1``), then
     :func:`closed_loop_resonances`.
+
+    Parameters
+    ----------
+    loop : Loop
+        Any loop; only the plant's resonance is returned for one with measured
+        blocks.
+    gain : float
+        Normalised gain (in the loop's ``gain_unit``); 0 gives the plant's alone.
+
+    Returns
+    -------
+    list of (float, float)
+        Normalised frequency ``Omega`` and half-width of each peak.
     """
     z = loop.plant.zeta
     out: list[tuple[float, float]] = []

@@ -70,6 +70,16 @@ class Plant:
         Each input is checked against its domain (:data:`vibstab._validate.DOMAINS`)
         as given, before ``zeta = c / (2 sqrt(k m))`` is derived; a ``zeta`` outside
         its domain is reported against the three inputs.
+
+        Parameters
+        ----------
+        mass_kg : float
+            Mass ``m`` in kg, in [1e-9, 1e9].
+        stiffness_n_per_m : float
+            Stiffness ``k`` in N/m, in [1e-6, 1e12].
+        damping_ns_per_m : float
+            Viscous damping ``c`` in N s/m, in [1e-9, 1e9]; the derived
+            ``zeta = c / (2 sqrt(k m))`` must lie in [1e-9, 1000].
         """
         m = v.in_domain("mass_kg", mass_kg)
         k = v.in_domain("stiffness_n_per_m", stiffness_n_per_m)
@@ -130,18 +140,34 @@ class Plant:
         """Non-dimensional mobility ``c Xdot / F`` (Eq. 2).
 
         ``G = j 2 zeta Omega / (1 - Omega^2 + j 2 zeta Omega)``.
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (dimensionless, >= 0); any shape.
         """
         W = np.asarray(Omega, dtype=float)
         return np.asarray(2j * self.zeta * W / self._denominator(W))
 
     def receptance(self, Omega: ArrayLike) -> ComplexArray:
-        """Non-dimensional displacement response ``k X / F = 1 / (1 - Omega^2 + j2 zeta Omega)``."""
+        """Non-dimensional displacement response ``k X / F = 1 / (1 - Omega^2 + j2 zeta Omega)``.
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (dimensionless, >= 0); any shape.
+        """
         return np.asarray(1.0 / self._denominator(Omega))
 
     def accelerance(self, Omega: ArrayLike) -> ComplexArray:
         """Non-dimensional acceleration response ``m Xddot / F``.
 
         ``-Omega^2 / (1 - Omega^2 + j 2 zeta Omega)``.
+
+        Parameters
+        ----------
+        Omega : array_like of float
+            Normalised frequencies ``omega / omega_n`` (dimensionless, >= 0); any shape.
         """
         W = np.asarray(Omega, dtype=float)
         return np.asarray(-(W**2) / self._denominator(W))

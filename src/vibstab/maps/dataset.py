@@ -39,7 +39,18 @@ VARIABLE_ATTRS: dict[str, dict[str, str]] = {
 
 
 def global_attrs(structure: ChainStructure, size: int, n_fallback: int) -> dict[str, Any]:
-    """The attributes of a map file: the chain, its units, counts and the source."""
+    """The attributes of a map file: the chain, its units, counts and the source.
+
+    Parameters
+    ----------
+    structure : ChainStructure
+        The chain the map sweeps (feedback, filter counts, delay).
+    size : int
+        Number of configurations in the map (the product of the axis lengths).
+    n_fallback : int
+        Number of configurations the vectorised engine handed to the scalar engine;
+        -1 when unknown (a map computed on a dask cluster).
+    """
     return {
         "feedback": structure.feedback,
         "gain_unit": structure.gain_unit,
@@ -57,6 +68,22 @@ def parse_spec(name: str, text: str, key: str | None = None) -> FloatArray:
     """Parse ``VALUE`` or ``START:STOP:NUM`` (``NUM`` values, logarithmically spaced).
 
     With ``key``, every value must also lie in ``vibstab._validate.DOMAINS[key]``.
+
+    Parameters
+    ----------
+    name : str
+        Name of the parameter in error messages (e.g. ``"--alpha"``).
+    text : str
+        ``VALUE`` (one number > 0) or ``START:STOP:NUM`` (positive finite ``START``
+        and ``STOP``, integer ``NUM`` from 1 to 1e7).
+    key : str, optional
+        A key of the domain table (``"zeta"``, ``"alpha"``, ``"beta"``, ``"tau"``)
+        whose range every value must lie in.
+
+    Returns
+    -------
+    numpy.ndarray of float
+        The values, ``NUM`` of them spaced as :func:`numpy.geomspace`.
 
     Raises
     ------
@@ -270,7 +297,15 @@ def map_dataset(
 
 
 def local_client(n_workers: int | None = None, threads_per_worker: int = 1) -> Any:
-    """A ``distributed.Client`` on a new local cluster (close both when done)."""
+    """A ``distributed.Client`` on a new local cluster (close both when done).
+
+    Parameters
+    ----------
+    n_workers : int, optional
+        Number of worker processes; by default dask's choice (one per core).
+    threads_per_worker : int, default 1
+        Threads in each worker; 1 suits the engine, which holds the GIL.
+    """
     from distributed import Client, LocalCluster
 
     cluster = LocalCluster(  # type: ignore[no-untyped-call]
@@ -293,6 +328,19 @@ def write_netcdf(ds: Any, path: str) -> str:
 
     Booleans are stored as ``int8`` with ``flag_values``/``flag_meanings`` (NetCDF has
     no boolean type); xarray reads them back as 0/1.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map from :func:`map_dataset`; it is copied, not modified.
+    path : str
+        File to write (overwritten if it exists).
+
+    Returns
+    -------
+    str
+        The engine used: ``"h5netcdf"`` (NetCDF4) when h5py is importable, else
+        ``"scipy"`` (NetCDF3).
     """
     engine = netcdf_engine()
     out = ds.copy()

@@ -53,6 +53,13 @@ def log_ticks(lo: float, hi: float, n: int = 5) -> list[float]:
     Decades when the range spans at least two, otherwise ``n`` log-spaced values
     rounded to three significant digits (so a narrow range still shows both ends).
 
+    Parameters
+    ----------
+    lo, hi : float
+        The ends of the colour range, ``0 < lo <= hi``.
+    n : int, default 5
+        Number of ticks when the range spans less than two decades (>= 2).
+
     Examples
     --------
     >>> log_ticks(1000.0, 1200.0, 3)
@@ -144,6 +151,18 @@ def approximation_error(ds: Any) -> Any:
 
     Tables 1-2 (:func:`vibstab.table1_2`) for identical high-pass filters, Table 3
     (:func:`vibstab.table3`) for a pure delay; NaN where the paper has no value.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map from :func:`vibstab.maps.dataset.map_dataset`; its attributes name the
+        chain (``feedback``, ``highpass``, ``lowpass``, ``delay``).
+
+    Returns
+    -------
+    xarray.DataArray
+        ``relative_error`` (dimensionless) on the map's dimensions; NaN for chains
+        the paper has no formula for (low-pass filters, filters with a delay).
     """
     import xarray as xr
 
@@ -186,6 +205,16 @@ def plot_approximation_error(
     Shades the regions by the error band and draws the 1 %, 5 % and 20 % contours of
     :func:`approximation_error`; with one swept parameter, the error against it with
     the three levels as lines.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map from :func:`vibstab.maps.dataset.map_dataset` with one or two swept
+        dimensions (other dimensions are taken at their first value).
+    x, y : str, optional
+        Dimension names; by default alpha or tau on x.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into; a new figure by default.
 
     Returns
     -------

@@ -65,7 +65,21 @@ class DerivedCell:
     _freq_c: float = 0.0
 
     def max_gain(self, zeta: float, alpha: float) -> float | None:
-        """The closed-form max gain at ``(zeta, alpha)``."""
+        """The closed-form max gain at ``(zeta, alpha)``.
+
+        Parameters
+        ----------
+        zeta : float
+            Damping ratio (> 0); the closed forms assume ``zeta << 1``.
+        alpha : float
+            ``omega_n / omega_c`` of the identical filters (> 0); the closed forms
+            assume ``alpha >> 1``.
+
+        Returns
+        -------
+        float or None
+            In ``g/m``, ``g/c_crit`` or ``g/k``; None if the cell is stable for all gains.
+        """
         if self.stable_for_all_gains:
             return None
         if self.feedback == "acceleration":
@@ -75,7 +89,21 @@ class DerivedCell:
         return self._gain_c
 
     def critical_frequency(self, zeta: float, alpha: float) -> float | None:
-        """The closed-form critical frequency at ``(zeta, alpha)``."""
+        """The closed-form critical frequency at ``(zeta, alpha)``.
+
+        Parameters
+        ----------
+        zeta : float
+            Damping ratio (> 0); the closed forms assume ``zeta << 1``.
+        alpha : float
+            ``omega_n / omega_c`` of the identical filters (> 0); the closed forms
+            assume ``alpha >> 1``.
+
+        Returns
+        -------
+        float or None
+            Normalised frequency ``Omega_c``; None if the cell is stable for all gains.
+        """
         if self.stable_for_all_gains:
             return None
         if self.feedback == "acceleration":
@@ -89,6 +117,15 @@ def trig_max_gain(feedback: Quantity, n: int) -> float | None:
 
     Velocity: ``tan(pi/2n) / (2 cos^n(pi/2n))`` (times ``alpha``); displacement:
     ``1/cos^n(pi/n)``; acceleration: ``2/n`` (times ``zeta alpha``).
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        Fed-back quantity.
+    n : int
+        Number of identical high-pass filters (>= 0); the loop is stable for all
+        gains (None) below 1, 2 or 3 filters for acceleration, velocity or
+        displacement feedback.
     """
     if feedback == "acceleration":
         return 2.0 / n if n >= 1 else None
@@ -217,7 +254,15 @@ SYMPY_MISSING = ("sympy is not installed (pip install 'vibstab[paper]'): closed 
 
 
 def trig_cell(feedback: Quantity, n: int) -> DerivedCell:
-    """The cell from the trigonometric closed forms of the module docstring (no sympy)."""
+    """The cell from the trigonometric closed forms of the module docstring (no sympy).
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        Fed-back quantity.
+    n : int
+        Number of identical high-pass filters (>= 0).
+    """
     coef = trig_max_gain(feedback, n)
     if coef is None:
         return DerivedCell(feedback, n, True, "", "", "")
@@ -256,11 +301,32 @@ class DelaySeries:
 
     @staticmethod
     def max_gain_terms(zeta: float) -> tuple[float, float, float]:
-        """``(1/8, 2 zeta/pi, -2 + (4 - 32/pi^2) zeta^2)``: coefficients of tau^-1, 1, tau."""
+        """``(1/8, 2 zeta/pi, -2 + (4 - 32/pi^2) zeta^2)``: coefficients of tau^-1, 1, tau.
+
+        Parameters
+        ----------
+        zeta : float
+            Damping ratio (> 0); the series assumes ``zeta << 1``.
+        """
         return 0.125, 2.0 * zeta / math.pi, -2.0 + (4.0 - 32.0 / math.pi**2) * zeta**2
 
     def max_gain(self, zeta: float, tau: float, order: int = 1) -> float:
-        """The series truncated after ``tau^order`` (``order`` -1, 0 or 1)."""
+        """The series truncated after ``tau^order`` (``order`` -1, 0 or 1).
+
+        Parameters
+        ----------
+        zeta : float
+            Damping ratio (> 0); the series assumes ``zeta << 1``.
+        tau : float
+            Normalised delay ``T / T_n`` (> 0); the series assumes ``tau << 1``.
+        order : {-1, 0, 1}, default 1
+            Highest power of ``tau`` kept: -1 is Eq. 15 (``1 / (8 tau)``).
+
+        Returns
+        -------
+        float
+            ``g_max / c_crit``.
+        """
         c = self.max_gain_terms(zeta)
         return sum(ci * tau ** (k - 1) for k, ci in enumerate(c) if k - 1 <= order)
 

@@ -122,7 +122,17 @@ def _section2_label(feedback: str) -> str:
 
 
 def fig2a(zeta: float = ZETA, gain: float = 10.0) -> FigureData:
-    """Fig. 2a: closed-loop mobility of the ideal loops (Eqs 3a-3c), gains 10."""
+    """Fig. 2a: closed-loop mobility of the ideal loops (Eqs 3a-3c), gains 10.
+
+    Parameters
+    ----------
+    zeta : float, default 0.05
+        Damping ratio of the plant (the paper's figures use 0.05).
+    gain : float, default 10.0
+        The Section 2 gain ``g/m``, ``g/c`` or ``g/k`` of each loop (velocity is
+        normalised by the plant's damping ``c``, not ``c_crit``, as the paper's
+        Section 2 does).
+    """
     W = np.unique(np.concatenate([
         np.geomspace(0.01, 100.0, 2001),
         *[w0 + zeta * np.tan(np.linspace(-1.5, 1.5, 61)) * w0
@@ -148,6 +158,17 @@ def fig2b(zeta: float = ZETA, gains: FloatArray | None = None,
     Two panels: per logarithmic frequency (``dOmega/Omega``, which reproduces the paper's
     single dashed line for acceleration and displacement) and white noise
     (``dOmega``, the weighting the text motivates).
+
+    Parameters
+    ----------
+    zeta : float, default 0.05
+        Damping ratio of the plant (the paper's figures use 0.05).
+    gains : array_like of float, optional
+        Section 2 gains ``g/m``, ``g/c``, ``g/k`` (>= 0); by default 41 values from 0
+        to 10.
+    band : (float, float), default (0.01, 100.0)
+        Normalised frequency band ``(Omega_lo, Omega_hi)`` of the mean square,
+        ``0 < Omega_lo < Omega_hi``.
     """
     gs = np.linspace(0.0, 10.0, 41) if gains is None else np.asarray(gains, dtype=float)
     panels = []
@@ -185,7 +206,17 @@ def _box(center: complex, half: float) -> tuple[float, float, float, float]:
 
 
 def fig3a(zeta: float = ZETA, gain: float = 2.0) -> FigureData:
-    """Fig. 3a: Nyquist plots of the ideal loops (Eqs 4a-4c), gains 2."""
+    """Fig. 3a: Nyquist plots of the ideal loops (Eqs 4a-4c), gains 2.
+
+    Parameters
+    ----------
+    zeta : float, default 0.05
+        Damping ratio of the plant (the paper's figures use 0.05).
+    gain : float, default 2.0
+        The Section 2 gain ``g/m``, ``g/c`` or ``g/k`` of each loop (velocity is
+        normalised by the plant's damping ``c``, not ``c_crit``, as the paper's
+        Section 2 does).
+    """
     curves = [
         _nyquist_curve(make_loop(fb, zeta), section2_gain(fb, gain, zeta),
                        f"{fb}, {_section2_label(fb)} = {gain:g}", s)
@@ -202,7 +233,19 @@ FIG3B_FILTERS: dict[Quantity, int] = {"acceleration": 1, "velocity": 2, "displac
 
 
 def fig3b(zeta: float = ZETA, alpha: float = 2.0, gain: float = 10.0) -> FigureData:
-    """Fig. 3b: Nyquist plots with 1, 2 and 3 high-pass filters, ``alpha = 2``, gain 10."""
+    """Fig. 3b: Nyquist plots with 1, 2 and 3 high-pass filters, ``alpha = 2``, gain 10.
+
+    Parameters
+    ----------
+    zeta : float, default 0.05
+        Damping ratio of the plant (the paper's figures use 0.05).
+    alpha : float, default 2.0
+        ``omega_n / omega_c`` of the identical high-pass filters.
+    gain : float, default 10.0
+        The Section 2 gain ``g/m``, ``g/c`` or ``g/k`` of each loop (velocity is
+        normalised by the plant's damping ``c``, not ``c_crit``, as the paper's
+        Section 2 does).
+    """
     curves = []
     for fb, s in zip(QUANTITIES, ("-", "--", ":"), strict=True):
         n = FIG3B_FILTERS[fb]
@@ -245,7 +288,15 @@ def _mobility_panel(title: str, loop: Loop, gain: float, real_label: str,
 
 
 def fig4(zeta: float = ZETA, alpha: float = FIG4_ALPHA) -> list[FigureData]:
-    """Figs 4a-c: closed-loop mobility at 99.9 % of the max gain with 1, 2, 3 filters."""
+    """Figs 4a-c: closed-loop mobility at 99.9 % of the max gain with 1, 2, 3 filters.
+
+    Parameters
+    ----------
+    zeta : float, default 0.05
+        Damping ratio of the plant (the paper's figures use 0.05).
+    alpha : float, default 10.0
+        ``omega_n / omega_c`` of the identical high-pass filters.
+    """
     return [fig4_one(letter, zeta, alpha) for letter in "abc"]
 
 
@@ -281,7 +332,15 @@ def delay_loop(feedback: Quantity, zeta: float = ZETA, tau: float = TAU) -> Loop
 
 
 def fig5(zeta: float = ZETA, tau: float = TAU) -> FigureData:
-    """Fig. 5: Nyquist plots with a delay ``tau = 0.1`` at 99.9 % of each max gain."""
+    """Fig. 5: Nyquist plots with a delay ``tau = 0.1`` at 99.9 % of each max gain.
+
+    Parameters
+    ----------
+    zeta : float, default 0.05
+        Damping ratio of the plant (the paper's figures use 0.05).
+    tau : float, default 0.1
+        Normalised delay ``T / T_n`` (in [1e-9, 100]).
+    """
     curves = []
     gains: dict[str, float] = {}
     for fb, s in zip(QUANTITIES, ("-", "--", ":"), strict=True):
@@ -301,7 +360,15 @@ def fig5(zeta: float = ZETA, tau: float = TAU) -> FigureData:
 
 
 def fig6(zeta: float = ZETA, tau: float = TAU) -> list[FigureData]:
-    """Figs 6a-c: closed-loop mobility with a delay ``tau = 0.1`` at 99.9 % of the max gain."""
+    """Figs 6a-c: closed-loop mobility with a delay ``tau = 0.1`` at 99.9 % of the max gain.
+
+    Parameters
+    ----------
+    zeta : float, default 0.05
+        Damping ratio of the plant (the paper's figures use 0.05).
+    tau : float, default 0.1
+        Normalised delay ``T / T_n`` (in [1e-9, 100]).
+    """
     return [fig6_one(letter, zeta, tau) for letter in "abc"]
 
 
@@ -327,7 +394,18 @@ def fig6_one(letter: str, zeta: float = ZETA, tau: float = TAU) -> FigureData:
 
 
 def rig_loop(feedback: Quantity, cutoff_hz: float, **kw: Any) -> Loop:
-    """The Section 5 rig's loop: :func:`vibstab.paper.section5.rig_loop`."""
+    """The Section 5 rig's loop: :func:`vibstab.paper.section5.rig_loop`.
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        Fed-back quantity: 0, 1 or 2 leaky integrators after the charge amplifier.
+    cutoff_hz : float
+        Charge amplifier cut-off (a first-order high-pass), Hz.
+    **kw
+        ``power_amp_hz`` and ``integrator_hz`` of
+        :func:`vibstab.paper.section5.rig_loop`.
+    """
     return section5.rig_loop(feedback, cutoff_hz, **kw)
 
 

@@ -65,6 +65,12 @@ def valid_ids() -> tuple[str, ...]:
 def select(only: Sequence[str] | None) -> Selection:
     """Check and expand the ids of ``only`` (None: everything).
 
+    Parameters
+    ----------
+    only : sequence of str or None
+        Ids from :func:`valid_ids`: figure ids (``"fig4b"``), groups (``"fig4"``),
+        ``"tables"`` or ``"audit"`` (which needs the tables); must not be empty.
+
     Raises
     ------
     ParameterError
@@ -96,7 +102,22 @@ def _jsonable(x: Any) -> Any:
 
 def results_json(rows: list[TableRow], entries: list[AuditEntry],
                  figs: list[tuple[FigureData, list[str]]]) -> dict[str, Any]:
-    """The ``results.json`` object: ``tables``, ``audit``, ``figures``."""
+    """The ``results.json`` object: ``tables``, ``audit``, ``figures``.
+
+    Parameters
+    ----------
+    rows : list of TableRow
+        The table rows (:func:`vibstab.paper.tables.all_rows`).
+    entries : list of AuditEntry
+        The audit's entries.
+    figs : list of (FigureData, list of str)
+        Each figure built, with the names of the files written for it.
+
+    Returns
+    -------
+    dict
+        JSON-ready: non-finite floats become None.
+    """
     return {
         "tables": [_jsonable(r.to_json()) for r in rows],
         "audit": [e.to_json() for e in entries],
@@ -291,7 +312,19 @@ def _figures_html(figs: list[tuple[FigureData, bytes]]) -> str:
 
 def report_html(rows: list[TableRow], entries: list[AuditEntry],
                 figs: list[tuple[FigureData, bytes]], seconds: float) -> str:
-    """The self-contained HTML report (figures embedded as base64 PNG)."""
+    """The self-contained HTML report (figures embedded as base64 PNG).
+
+    Parameters
+    ----------
+    rows : list of TableRow
+        The table rows (:func:`vibstab.paper.tables.all_rows`).
+    entries : list of AuditEntry
+        The audit's entries.
+    figs : list of (FigureData, bytes)
+        Each figure with its PNG image.
+    seconds : float
+        Build time in seconds, shown in the footer.
+    """
     counts = Counter(e.verdict for e in entries)
     summary = ", ".join(f"{v}: {counts.get(v, 0)}" for v in VERDICTS)
     sections: list[tuple[str, str, str]] = []  # (anchor, heading, body)

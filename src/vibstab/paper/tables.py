@@ -121,6 +121,21 @@ def tables_1_2(
 
     The paper's cells use its formulas (:func:`vibstab.table1_2`); the cells it leaves
     empty ("—") use the closed forms derived in :mod:`vibstab.paper.derive`.
+
+    Parameters
+    ----------
+    alphas : tuple of float, default (10, 100, 1000)
+        Filter ratios ``alpha = omega_n / omega_c`` (each in [1e-6, 1e8]).
+    zetas : tuple of float, default (0.001, 0.01, 0.05)
+        Damping ratios (each in [1e-9, 1000]).
+    max_filters : int, default 6
+        Largest number of identical high-pass filters (0 to 20); the paper's
+        tables stop at 4.
+
+    Returns
+    -------
+    list of TableRow
+        Two rows (Table 1, Table 2) per feedback, filter count, ``alpha`` and ``zeta``.
     """
     rows: list[TableRow] = []
     for fb in QUANTITIES:
@@ -154,7 +169,15 @@ def tables_1_2(
 
 
 def table_3(taus: tuple[float, ...] = TAUS, zetas: tuple[float, ...] = ZETAS) -> list[TableRow]:
-    """Rows of Table 3: a pure delay ``tau`` and no filters, both quantities per row."""
+    """Rows of Table 3: a pure delay ``tau`` and no filters, both quantities per row.
+
+    Parameters
+    ----------
+    taus : tuple of float, default (0.001, 0.01, 0.1)
+        Normalised delays ``T / T_n`` (each in [1e-9, 100]).
+    zetas : tuple of float, default (0.001, 0.01, 0.05)
+        Damping ratios (each in [1e-9, 1000]).
+    """
     rows: list[TableRow] = []
     for fb in QUANTITIES:
         for tau in taus:
@@ -178,7 +201,19 @@ def all_rows() -> list[TableRow]:
 
 
 def worst_error(rows: list[TableRow], feedback: Quantity, n: int, table: str) -> float:
-    """The largest ``|relative error|`` among the rows of one cell (nan if none)."""
+    """The largest ``|relative error|`` among the rows of one cell (nan if none).
+
+    Parameters
+    ----------
+    rows : list of TableRow
+        Rows from :func:`tables_1_2` and :func:`table_3`.
+    feedback : {"acceleration", "velocity", "displacement"}
+        The cell's feedback quantity.
+    n : int
+        The cell's number of high-pass filters (0 for Table 3).
+    table : {"1", "2", "3"}
+        The table.
+    """
     errs = [abs(r.relative_error) for r in rows if r.table == table and r.feedback == feedback
             and r.highpass_filters == n and r.relative_error is not None]
     return max(errs) if errs else math.nan

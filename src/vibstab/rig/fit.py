@@ -47,6 +47,13 @@ _UNITS = {"corner_hz": "Hz", "damping": "", "delay_s": "s", "gain": ""}
 def parse_model(model: str) -> tuple[str, ...]:
     """Split ``"highpass+lowpass"`` into components, expanding aliases.
 
+    Parameters
+    ----------
+    model : str
+        Components joined by ``+``, each one of ``highpass``, ``lowpass``,
+        ``highpass2``, ``lowpass2``, ``delay`` (at most one) or the alias
+        ``bandpass`` (``highpass+lowpass``); case and spaces are ignored.
+
     Raises
     ------
     ParameterError
@@ -180,7 +187,13 @@ class FitResult:
         raise KeyError(name)
 
     def response(self, frequency_hz: ArrayLike) -> ComplexArray:
-        """The fitted model at frequencies in Hz."""
+        """The fitted model at frequencies in Hz.
+
+        Parameters
+        ----------
+        frequency_hz : array_like of float
+            Frequencies in Hz (> 0); any shape, not limited to the fitted band.
+        """
         return model_response(self.model, self.values(), frequency_hz)
 
     def residuals(self) -> ComplexArray:

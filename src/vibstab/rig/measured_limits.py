@@ -161,7 +161,13 @@ class MeasuredLimits(SIResult, DictResult):
         return self.loop.frequency_to_hz(a), self.loop.frequency_to_hz(b)
 
     def is_stable(self, gain: float) -> bool | None:
-        """Whether the closed loop is stable at ``gain``; None when the data cannot tell."""
+        """Whether the closed loop is stable at ``gain``; None when the data cannot tell.
+
+        Parameters
+        ----------
+        gain : float
+            Normalised gain (unit :attr:`gain_unit`, >= 0).
+        """
         if gain >= self.gain_checked_up_to:
             return None
         return any(lo < gain < hi for lo, hi in self.stable_gain_intervals)
@@ -187,7 +193,13 @@ class MeasuredLimits(SIResult, DictResult):
         return -sum(2 * c.direction for c in self.crossings if c.gain < gain)
 
     def gain_margin(self, gain: float) -> float | None:
-        """Factor by which ``gain`` can grow before instability (None: cannot tell)."""
+        """Factor by which ``gain`` can grow before instability (None: cannot tell).
+
+        Parameters
+        ----------
+        gain : float
+            Normalised gain (unit :attr:`gain_unit`, >= 0).
+        """
         for lo, hi in self.stable_gain_intervals:
             if lo < gain < hi:
                 return None if hi >= self.gain_checked_up_to else hi / gain
@@ -469,6 +481,14 @@ def loop_limits(loop: Loop, **kw: object) -> StabilityLimits | MeasuredLimits:
 
     Dispatches to :func:`vibstab.stability_limits` (analytic blocks only) or
     :func:`measured_limits` (keywords go there).
+
+    Parameters
+    ----------
+    loop : Loop
+        Any loop; analytic blocks only, or with :class:`Measured` blocks.
+    **kw
+        Keyword arguments of :func:`measured_limits`; ignored for an analytic
+        loop.
     """
     if loop.is_analytic:
         return stability_limits(loop)

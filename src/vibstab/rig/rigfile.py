@@ -145,6 +145,16 @@ class ChainElement:
         ``where`` names the element's corner in error messages (a rig-file key): a
         corner whose ratio to the natural frequency is outside the ``alpha`` or
         ``beta`` domain is refused with the range of corners in Hz.
+
+        Parameters
+        ----------
+        natural_frequency_hz : float
+            Natural frequency ``f_n`` of the plant in Hz (> 0); corners and delays
+            are normalised by it (``alpha = f_n / f_c``, ``beta = f_c / f_n``,
+            ``tau = T f_n``).
+        where : str, default "corner_hz"
+            Name of the element's corner in error messages (the rig file's reader
+            passes the element's position and key).
         """
         fn = natural_frequency_hz
         t = self.type
@@ -266,7 +276,13 @@ class Rig:
         return Loop.from_sensor(plant, self.sensor, [e.block(fn) for e in self.chain])
 
     def with_chain(self, chain: tuple[ChainElement, ...]) -> Rig:
-        """The same rig with another chain."""
+        """The same rig with another chain.
+
+        Parameters
+        ----------
+        chain : sequence of ChainElement
+            The new instrument chain, sensor first; plant and sensor are kept.
+        """
         return replace(self, chain=tuple(chain))
 
     def describe(self) -> str:
