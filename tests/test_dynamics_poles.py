@@ -165,6 +165,9 @@ def test_neutral_abscissa(scale, fraction):
     assert r.neutral_abscissa == pytest.approx(c, rel=1e-14)
     assert r.stable is False if fraction > 1 else True
     assert r.certified
+    d = r.to_dict()
+    assert d["infinitely_many_unstable"] is (fraction > 1)
+    assert d["neutral_abscissa"] == r.neutral_abscissa
     # the chain of roots near Im p = (2k + 1) pi / h tends to that line (mpmath Newton)
     h = 2 * math.pi * tau
     mp.mp.dps = 30

@@ -126,10 +126,11 @@ class ClosedLoopPoles:
             "poles": rows,
             "unstable_count": self.unstable_count,
             "encirclement_count": (
-                None if self.encirclement_count is None
-                else ("inf" if math.isinf(self.encirclement_count)
-                      else int(self.encirclement_count))
+                None if self.encirclement_count is None or math.isinf(self.encirclement_count)
+                else int(self.encirclement_count)
             ),
+            "infinitely_many_unstable": bool(
+                self.encirclement_count is not None and math.isinf(self.encirclement_count)),
             "neutral_abscissa": _num(self.neutral_abscissa),
             "note": self.note,
         }
