@@ -163,7 +163,7 @@ def test_neutral_abscissa(scale, fraction):
     r = vs.closed_loop_poles(loop, g, limits=lim)
     c = math.log(g * scale) / (2 * math.pi * tau)
     assert r.neutral_abscissa == pytest.approx(c, rel=1e-14)
-    assert r.stable is False if fraction > 1 else True
+    assert r.stable is (fraction < 1) is lim.is_stable(g)
     assert r.certified
     d = r.to_dict()
     assert d["infinitely_many_unstable"] is (fraction > 1)
