@@ -173,6 +173,11 @@ class MapResult(DictResult):
 
 
 def _check(name: str, x: FloatArray, *, allow_zero: bool = False) -> None:
+    if x.size == 0:
+        return
+    lo, hi = float(np.min(x)), float(np.max(x))  # two passes, no temporaries; NaN propagates
+    if (lo >= 0.0 if allow_zero else lo > 0.0) and hi < math.inf:
+        return
     bad = ~np.isfinite(x) | ((x < 0.0) if allow_zero else (x <= 0.0))
     if np.any(bad):
         allowed = "finite numbers >= 0" if allow_zero else "finite numbers > 0"
