@@ -42,10 +42,12 @@ class Simulation:
     time : ndarray
         Time in natural periods, ``t / T_n`` (``T_n = 2 pi / omega_n``).
     displacement, velocity, acceleration, control_force : ndarray
-        Normalised: ``x / x_0`` with ``x_0 = F_0 / k`` (step, noise: the force
-        amplitude; impulse: ``F_0 = I omega_n``; initial: the initial
-        displacement), its derivatives in ``t' = omega_n t``, and the control force
-        over ``F_0``. See the SI views for a physical loop.
+        Non-dimensional: ``x / x_0`` with ``x_0 = F_0 / k``, its derivatives in
+        ``t' = omega_n t``, and the control force over ``F_0``, where ``F_0`` is the
+        force unit of the input (step and noise: the force; impulse: ``I omega_n``;
+        initial: ``k`` times the displacement). For a non-dimensional loop the
+        arrays are scaled by ``amplitude``; for a physical loop they are per unit
+        input and :meth:`si` applies the amplitude in SI.
     amplitude : float
         Size of the input: normalised, or in SI for a physical loop (N s, N, m, or N
         rms).
