@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
+import math
+from typing import TYPE_CHECKING, Any
 
 from .. import _validate as v
 from ..errors import ParameterError
 from ..limits import StabilityLimits, stability_limits
 from ..loop import Loop
 from . import _args
+
+if TYPE_CHECKING:
+    from ..dynamics import PlantMode
 
 
 def add_gain_arguments(p: argparse.ArgumentParser) -> None:
@@ -40,6 +44,33 @@ def gain_from_args(args: argparse.Namespace, loop: Loop, lim: StabilityLimits) -
                              "used with a loop that has a max gain",
                              "this loop is stable for all gains")
     return f * lim.max_gain
+
+
+def damping_dict(mode: PlantMode, loop: Loop) -> dict[str, Any]:
+    """The ``damping`` object beside the margins: the plant mode at one gain.
+
+    ``mode.to_dict()`` with the open-loop damping ratio, and in the physical form the
+    settling time in seconds and the mode's frequency in Hz.
+    """
+    out = mode.to_dict()
+    out["open_loop_damping_ratio"] = loop.plant.zeta
+    if loop.plant.is_physical:
+        fn = loop.plant.natural_frequency_hz
+        out["settling_time_s"] = (mode.settling_time / fn
+                                  if math.isfinite(mode.settling_time) else None)
+        out["frequency_hz"] = mode.frequency * fn
+    return out
+
+
+def damping_text(mode: PlantMode, loop: Loop) -> str:
+    """One line: the plant mode's closed-loop damping ratio and settling time."""
+    ts = "never (not decaying)"
+    if math.isfinite(mode.settling_time):
+        ts = f"{mode.settling_time:.4g} periods"
+        if loop.plant.is_physical:
+            ts += f" ({mode.settling_time / loop.plant.natural_frequency_hz:.4g} s)"
+    return (f"  closed-loop damping {mode.damping_ratio:.4g} (plant mode; open loop "
+            f"{loop.plant.zeta:.4g}), 2 % settling in {ts}")
 
 
 def register(sub: Any) -> None:
