@@ -16,7 +16,7 @@ magnitude on each side, from one of
 * ``"peak"``: the block's largest measured magnitude on both sides (the bound of
   vibstab <= 0.4; rarely assesses a rig whose roll-off is measured).
 * ``strict=True``: only bounds stated with the block
-  (:attr:`~vibstab.rig.Measured.max_magnitude_below`, ``_above``, ``_outside``);
+  (``Measured.max_magnitude_below``, ``_above``, ``_outside``);
   a side with no stated bound is unbounded, and the answer is proved from stated
   bounds only.
 
@@ -34,7 +34,7 @@ no more than twice as fast as the samples show: no resonance narrower than the
 sample spacing.
 
 From these, :func:`limit_intervals` encloses the max gain and the critical
-frequency and :func:`margin_intervals` the phase and delay margins.
+frequency and ``margin_intervals`` the phase and delay margins.
 
 References
 ----------
@@ -280,7 +280,7 @@ class SampleErrors:
 
     On the segment ``[x_k, x_k+1]`` (``x = ln w``) the bound is
     ``(x - x_k)(x_k+1 - x) / 2 * M_k + noise``: the error of linear interpolation of a
-    function with ``|y''| <= M_k`` (``M_k`` from :func:`_curvature` times ``SAFETY``),
+    function with ``|y''| <= M_k`` (``M_k`` from ``_curvature`` times ``SAFETY``),
     zero at the samples but for the noise.
     """
 
@@ -328,7 +328,7 @@ class Envelope:
     @classmethod
     def build(cls, terms: Terms, errors: Sequence[SampleErrors], grid: FloatArray
               ) -> Envelope:
-        """Evaluate on ``grid`` refined by :data:`REFINE` points per interval."""
+        """Evaluate on ``grid`` refined by ``REFINE`` points per interval."""
         t = np.linspace(0.0, 1.0, REFINE + 1)[:-1]
         lg = np.log(grid)
         fine = np.exp(np.concatenate([(lg[:-1, None] + np.diff(lg)[:, None] * t).ravel(),
@@ -474,37 +474,68 @@ def _onset(events: list[tuple[float, int]]) -> float | None:
     return None
 
 
+@dataclass(frozen=True)
+class _Group:
+    """Overlapping crossing sets: where the true locus crosses ``net`` times net."""
+
+    frequency: tuple[float, float]
+    gain: tuple[float, float]
+    net: int
+    extra: bool          # more crossings than the net may hide in it
+
+
+def _groups(sets: Sequence[CrossingSet], misses: Sequence[CrossingSet]) -> list[_Group]:
+    """Merge sets (and near misses) whose frequency ranges overlap."""
+    out: list[_Group] = []
+    for s in sorted([*sets, *misses], key=lambda s: s.frequency[0]):
+        miss = s.direction == 0
+        if out and s.frequency[0] <= out[-1].frequency[1]:
+            g = out[-1]
+            out[-1] = _Group((g.frequency[0], max(g.frequency[1], s.frequency[1])),
+                             (min(g.gain[0], s.gain[0]), max(g.gain[1], s.gain[1])),
+                             g.net + s.direction, True)
+        else:
+            out.append(_Group(s.frequency, s.gain, s.direction, miss))
+    return out
+
+
 def limit_intervals(
     sets: Sequence[CrossingSet], misses: Sequence[CrossingSet], cap: float
 ) -> tuple[tuple[float, float], tuple[float, float]] | None:
     """Enclosures ``(max gain, critical frequency)`` of the true limit, or None.
 
-    With each crossing's gain anywhere in its set's range, the clockwise count is
-    largest when destabilising crossings (phase decreasing, ``d = -1``) act at
-    their lowest gain, stabilising ones at their highest and near misses add a
-    destabilising-stabilising pair; its onset is a lower bound of the true max
-    gain. The opposite assignment (no near misses) gives an upper bound. The
-    critical frequency lies in the union of the sets of the destabilising
-    crossings (and near misses) whose gains meet that interval. None when the
+    Overlapping sets are merged into groups: at the ends of a group the phase is
+    provably on the same side of the level as the interpolated one, so the true
+    crossings in it have the same net direction as the interpolated ones. The
+    clockwise count is largest when a destabilising group (net ``d = -1``: phase
+    decreasing) acts at its lowest gain, a stabilising one at its highest, and a
+    group that may hide extra crossings (several sets, or a near miss) adds a
+    destabilising-stabilising pair over its gain range: that onset is a lower bound
+    of the true max gain. Net crossings at the opposite ends, without pairs, give
+    the upper bound. The critical frequency lies in the union of the groups that
+    may destabilise (net ``<= 0``) with gains meeting that interval. None when the
     lower bound is not below ``cap`` (nothing proven).
     """
     low: list[tuple[float, int]] = []
     high: list[tuple[float, int]] = []
-    for s in sets:
-        g1, g2 = s.gain
-        low.append((g1 if s.direction < 0 else g2, s.direction))
-        high.append((g2 if s.direction < 0 else g1, s.direction))
-    for s in misses:
-        low += [(s.gain[0], -1), (s.gain[1], 1)]
+    groups = _groups(sets, misses)
+    for gr in groups:
+        g1, g2 = gr.gain
+        d = 1 if gr.net > 0 else -1
+        for _ in range(abs(gr.net)):
+            low.append((g1 if d < 0 else g2, d))
+            high.append((g2 if d < 0 else g1, d))
+        if gr.extra:
+            low += [(g1, -1), (g2, 1)]
     g_lo = _onset([e for e in low if e[0] < cap])
     if g_lo is None:
         return None
     g_hi = _onset([e for e in high if e[0] < cap])
     top = math.inf if g_hi is None else g_hi
-    cands = [s for s in [*sets, *misses] if s.direction <= 0
-             and s.gain[0] <= top and s.gain[1] >= g_lo]
-    w_lo = min(s.frequency[0] for s in cands)
-    w_hi = max(s.frequency[1] for s in cands)
+    cands = [gr for gr in groups if (gr.net < 0 or gr.extra)
+             and gr.gain[0] <= top and gr.gain[1] >= g_lo]
+    w_lo = min(gr.frequency[0] for gr in cands)
+    w_hi = max(gr.frequency[1] for gr in cands)
     return (g_lo, top), (w_lo, w_hi)
 
 
