@@ -65,12 +65,12 @@ def log_ticks(lo: float, hi: float, n: int = 5) -> list[float]:
     >>> log_ticks(1000.0, 1200.0, 3)
     [1000.0, 1100.0, 1200.0]
     >>> log_ticks(0.05, 30.0)
-    [0.05, 0.1, 1.0, 10.0, 30.0]
+    [0.05, 1.0, 10.0, 30.0]
     """
     if hi / lo >= 100.0:
         first, last = math.ceil(math.log10(lo)), math.floor(math.log10(hi))
         decades = [10.0**k for k in range(first, last + 1)]
-        inner = [t for t in decades if lo * 1.5 < t < hi / 1.5]
+        inner = [t for t in decades if lo * 2.5 < t < hi / 2.5]  # no label crowds an end
         return [lo, *inner, hi]
     out = []
     for t in np.geomspace(lo, hi, n):
