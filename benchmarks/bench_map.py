@@ -231,6 +231,7 @@ def main() -> None:
     ap.add_argument("--startup", action="store_true", help="start-up of the CLI")
     args = ap.parse_args()
     rng = np.random.default_rng(20261214)
+    load_at_start = os.getloadavg()
     rows = []
     for case in CASES:
         delay = case[3]
@@ -247,7 +248,7 @@ def main() -> None:
         "machine": {"python": platform.python_version(), "numpy": np.__version__,
                     "processor": platform.processor() or platform.machine(),
                     "cpu_count": os.cpu_count(), "threads": 1,
-                    "load_average_at_start": os.getloadavg()},
+                    "load_average_at_start": load_at_start},
         "results": rows,
     }
     try:
