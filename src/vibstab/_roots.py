@@ -13,7 +13,6 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from scipy.optimize import brentq
 
 from . import _tolerances as tol
 from ._types import ArrayLike
@@ -77,6 +76,8 @@ def bracket_near(g: Callable[[float], float], w: float) -> tuple[float, float] |
 
 def brent(g: Callable[[float], float], a: float, b: float) -> float:
     """The root of ``g`` on the bracket ``[a, b]`` to full precision (Brent's method)."""
+    from scipy.optimize import brentq  # at call time: importing scipy.optimize is slow
+
     return float(brentq(g, a, b, xtol=1e-300, rtol=tol.BRENT_RTOL, maxiter=tol.BRENT_MAXITER))
 
 
