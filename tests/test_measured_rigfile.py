@@ -79,3 +79,15 @@ def test_report_shows_interval_and_assumption(tmp_path: Path,
                                                     - quiet.limits.max_gain_si_interval[0])
     assert d["outside"] == "end" and "value at the upper end" in d["assumption"]
     assert np.isfinite(d["gain_checked_up_to_si"])
+
+
+def test_analyse_outside_and_strict_flags(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["analyse", "--strict"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "cannot assess: no bound" in text and "strict: stated bounds only" in text
+    assert main(["analyse", "--outside", "trend", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["outside"] == "trend" and d["assessable"] and "dB/decade" in d["assumption"]
+    with pytest.raises(SystemExit) as exc:
+        main(["analyse", "--outside", "sideways"])
+    assert exc.value.code == 2

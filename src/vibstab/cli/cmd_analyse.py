@@ -37,6 +37,11 @@ def register(sub: Any) -> None:
                    help="a measured open loop g L0 to compare with the model (Fig. 8)")
     p.add_argument("--measured-gain-si", metavar="G",
                    help="the feedback gain of that measurement in SI units (default: fitted)")
+    p.add_argument("--outside", choices=("end", "trend", "peak"), default="end",
+                   help="bound of a measured block beyond its data: its value at that "
+                        "end (default), its last-decade trend, or its peak")
+    p.add_argument("--strict", action="store_true",
+                   help="use only the bounds stated in the rig file beyond the data")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -69,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     if g_meas is not None and args.measured_open_loop is None:
         raise UsageError("--measured-gain-si must be used with --measured-open-loop")
     rig = load_rig(args.rig)
-    a = analyse(rig, gm, band)
+    a = analyse(rig, gm, band, outside=args.outside, strict=args.strict)
     comparison = None
     if args.measured_open_loop is not None:
         from ..rig.compare import compare_open_loop

@@ -283,13 +283,14 @@ def _strategy_chain(rig: Rig, n: int) -> tuple[ChainElement, ...]:
     return tuple(rest[:pos] + added + rest[pos:])
 
 
-def _strategies(rig: Rig, gm_db: float, band_hz: tuple[float, float]) -> tuple[Strategy, ...]:
+def _strategies(rig: Rig, gm_db: float, band_hz: tuple[float, float],
+                opts: dict[str, Any] | None = None) -> tuple[Strategy, ...]:
     out = []
     start = QUANTITIES.index(rig.sensor)
     for n in range(len(QUANTITIES) - start):
         r = rig.with_chain(_strategy_chain(rig, n))
         loop = r.loop()
-        lim = loop_limits(loop)
+        lim = loop_limits(loop, **(opts or {}))
         g = _recommended(lim, gm_db)
         added = n - rig.integrators
         extra = (f"; {added} integrator(s) added at {DEFAULT_INTEGRATOR_HZ:g} Hz"
@@ -310,19 +311,21 @@ def _strategies(rig: Rig, gm_db: float, band_hz: tuple[float, float]) -> tuple[S
     return tuple(out)
 
 
-def _max_gain_with(rig: Rig, i: int, key: str, value: float) -> float | None:
+def _max_gain_with(rig: Rig, i: int, key: str, value: float,
+                   opts: dict[str, Any] | None = None) -> float | None:
     e = rig.chain[i]
     chain = list(rig.chain)
     chain[i] = replace(e, corner_hz=value) if key == "corner_hz" else replace(e, seconds=value)
     loop = rig.with_chain(tuple(chain)).loop()
     try:
-        lim = loop_limits(loop)
+        lim = loop_limits(loop, **(opts or {}))
     except ModelError:
         return None
     return _fin(lim.max_gain_si)
 
 
-def _corner_changes(rig: Rig, g0_si: float | None) -> tuple[CornerChange, ...]:
+def _corner_changes(rig: Rig, g0_si: float | None,
+                    opts: dict[str, Any] | None = None) -> tuple[CornerChange, ...]:
     out = []
     for i, e in enumerate(rig.chain):
         key = "corner_hz" if e.corner_hz is not None else ("seconds" if e.seconds else None)
@@ -330,12 +333,12 @@ def _corner_changes(rig: Rig, g0_si: float | None) -> tuple[CornerChange, ...]:
             continue
         x0 = float(getattr(e, key))
         el: float | None = None
-        up = _max_gain_with(rig, i, key, x0 * SENSITIVITY_STEP)
-        dn = _max_gain_with(rig, i, key, x0 / SENSITIVITY_STEP)
+        up = _max_gain_with(rig, i, key, x0 * SENSITIVITY_STEP, opts)
+        dn = _max_gain_with(rig, i, key, x0 / SENSITIVITY_STEP, opts)
         if up and dn:
             el = math.log(up / dn) / (2.0 * math.log(SENSITIVITY_STEP))
         for factor in (0.5, 2.0):
-            g = _max_gain_with(rig, i, key, x0 * factor)
+            g = _max_gain_with(rig, i, key, x0 * factor, opts)
             pct = None if g is None or g0_si is None else 100.0 * (g / g0_si - 1.0)
             out.append(CornerChange(
                 element=i + 1, label=e.name or e.type, parameter=key, old_value=x0,
@@ -348,6 +351,9 @@ def analyse(
     rig: Rig,
     gain_margin_db: float | None = None,
     band_hz: tuple[float, float] | None = None,
+    *,
+    outside: Literal["end", "trend", "peak"] = "end",
+    strict: bool = False,
 ) -> RigAnalysis:
     """Analyse a rig: limits, recommended gain, attenuation, strategies, corner changes.
 
@@ -361,6 +367,9 @@ def analyse(
         Band of the attenuation figures; the rig file's, else ``[0.01 f_n, 100 f_n]``
         (the paper's Fig. 2b), inside the measured range if the chain has measured
         blocks.
+    outside, strict : optional
+        The assumption beyond a measured block's range, and whether to use stated
+        bounds only (see :func:`~vibstab.rig.measured_limits`).
 
     Returns
     -------
@@ -381,7 +390,8 @@ def analyse(
     if not (math.isfinite(gm) and gm >= 0.0):
         raise ParameterError("--gain-margin-db", gain_margin_db, "a finite number >= 0")
     loop = rig.loop()
-    lim = loop_limits(loop)
+    opts: dict[str, Any] = {"outside": outside, "strict": strict}
+    lim = loop_limits(loop, **opts)
     band = band_hz if band_hz is not None else rig.band_hz
     band = band if band is not None else default_band_hz(rig, lim)
     if not (0.0 < band[0] < band[1]):
@@ -411,13 +421,13 @@ def analyse(
             m = margins(loop, g_rec, lim)
             gm_got, pm = m.gain_margin_db, m.phase_margin_deg
         att = attenuation(loop, g_rec, band)
-    strategies = _strategies(rig, gm, band)
+    strategies = _strategies(rig, gm, band, opts)
     ranked = [s for s in strategies
               if s.attenuation is not None and s.attenuation.mean_square_db > 0.0]
     best = max(ranked, key=lambda s: s.attenuation.mean_square_db  # type: ignore[union-attr]
                ) if ranked else None
     g0_si = _fin(lim.max_gain_si)
-    changes = _corner_changes(rig, g0_si) if g0_si is not None else ()
+    changes = _corner_changes(rig, g0_si, opts) if g0_si is not None else ()
     gains = [c for c in changes if c.change_percent is not None
              and c.change_percent > MIN_USEFUL_CHANGE_PERCENT]
     best_change = max(gains, key=lambda c: c.change_percent or 0.0) if gains else None
