@@ -243,27 +243,55 @@ def test_downloaded_toml_gives_the_same_max_gain(page: Any, server: Server, tmp_
 PAINTED = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
 
 
-def _slider_moves(page: Any, n: int) -> tuple[list[float], list[float]]:
-    """Seconds from a key press on the slider to the re-rendered results, limits and
-    Nyquist and mobility plots (first list), and to the pole map and the time response
-    too (second list), for ``n`` moves."""
-    main, full = [], []
+class CpuClock:
+    """Where a slider move's time goes: CPU seconds of this process (the server's
+    threads) and of the worker process, and the duration of the page's main-thread tasks
+    (Chrome's ``TaskDuration``: script, style, layout, paint)."""
+
+    def __init__(self, page: Any, server: Server) -> None:
+        self.cdp = page.context.new_cdp_session(page)
+        self.cdp.send("Performance.enable")
+        self.worker = server.app.vibstab_worker
+
+    def _worker_seconds(self) -> float:
+        proc = self.worker._proc
+        try:
+            fields = Path(f"/proc/{proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        except (AttributeError, OSError):
+            return 0.0
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+    def __call__(self) -> tuple[float, float, float]:
+        metrics = {m["name"]: m["value"] for m in self.cdp.send("Performance.getMetrics")[
+            "metrics"]}
+        return time.process_time(), self._worker_seconds(), float(metrics["TaskDuration"])
+
+
+def _slider_moves(page: Any, n: int, cpu: CpuClock) -> dict[str, list[float]]:
+    """For ``n`` moves: seconds from a key press on the slider to the re-rendered results
+    and Nyquist and mobility plots (``main``), and to the pole map and the time response
+    too (``full``); and the parts of :class:`CpuClock`."""
+    out: dict[str, list[float]] = {"main": [], "full": [], "server": [], "worker": [],
+                                   "page": []}
     thumb = page.locator("[role=slider]")
     for _ in range(n):
         old_gain = page.input_value("#gain")
         old_plot = str(page.locator("#nyquist .legend").text_content())
+        c0 = cpu()
         t0 = time.perf_counter()
         thumb.press("ArrowRight")
         wait_changed(page, "#gain", old_gain)
         wait_changed(page, "#nyquist .legend", old_plot)  # the plot is redrawn too
         page.evaluate(PAINTED)  # and painted
-        main.append(time.perf_counter() - t0)
+        out["main"].append(time.perf_counter() - t0)
         gain = float(page.input_value("#gain"))
         wait_poles(page, gain)
         page.evaluate(PAINTED)
-        full.append(time.perf_counter() - t0)
+        out["full"].append(time.perf_counter() - t0)
+        for key, x0, x1 in zip(("server", "worker", "page"), c0, cpu(), strict=True):
+            out[key].append(x1 - x0)
         assert f"= {gain:.6g}" in text(page, "#verdict")
-    return main, full
+    return out
 
 
 def _summary(t: list[float]) -> dict[str, Any]:
@@ -273,7 +301,8 @@ def _summary(t: list[float]) -> dict[str, Any]:
 
 def test_slider_timings_recorded(page: Any, server: Server, tmp_path: Path,
                                  record_property: Any) -> None:
-    timings: dict[str, Any] = {}
+    timings: dict[str, Any] = {"load_average_1min": round(os.getloadavg()[0], 1)}
+    cpu = CpuClock(page, server)
     for name, query in (("rational (Fig. 4b)", "feedback=velocity&zeta=0.05&highpass=2"
                                                "&alpha=10&gain_fraction=0.3"),
                         ("delay (Fig. 6b)", "feedback=velocity&zeta=0.05&delay=0.1"
@@ -281,9 +310,12 @@ def test_slider_timings_recorded(page: Any, server: Server, tmp_path: Path,
         open_view(page, server.url + "?" + query)
         page.locator("[role=slider]").press("ArrowRight")  # warm the caches of this loop
         page.wait_for_load_state("networkidle")
-        main, full = _slider_moves(page, 6)
-        timings[name] = {"results and Nyquist/mobility": _summary(main),
-                         "with poles and time response": _summary(full)}
+        t = _slider_moves(page, 6, cpu)
+        timings[name] = {"results and Nyquist/mobility": _summary(t["main"]),
+                         "with poles and time response": _summary(t["full"]),
+                         "server CPU": _summary(t["server"]),
+                         "worker CPU": _summary(t["worker"]),
+                         "page main-thread tasks": _summary(t["page"])}
     record_property("slider_timings", timings)
     print("slider re-render timings:", json.dumps(timings))
     out = os.environ.get("VIBSTAB_APP_TIMINGS")
@@ -297,7 +329,8 @@ def test_slider_timings_recorded(page: Any, server: Server, tmp_path: Path,
     shot = Path(os.environ.get("VIBSTAB_APP_SCREENSHOT") or tmp_path / "app.png")
     page.screenshot(path=str(shot), full_page=True)
     assert shot.stat().st_size > 10000
-    assert all(len(x["all_ms"]) == 6 for v in timings.values() for x in v.values())
+    assert all(len(x["all_ms"]) == 6 for k, v in timings.items() if k.endswith(")")
+               for x in v.values())
 
 
 def test_cannot_assess_in_time(browser: Any) -> None:

@@ -53,7 +53,7 @@ STARTUP_TIMEOUT_S = 60.0
 """How long the worker process may take to start (import the library)."""
 LOCUS_GAINS = 48
 """Gains of the root locus, log-spaced from 1e-3 to 3 times the max gain."""
-GRID_POINTS = 500
+GRID_POINTS = 300
 """Base points of the frequency grids (the library adds clusters at resonances)."""
 
 

@@ -65,9 +65,10 @@ def nyquist_figure(a: Analysis) -> Figure:
     W, L, point = r.frequencies, r.response, r.critical_point
     hover = "Omega = %{customdata:.6g}<br>Re %{x:.6g}<br>Im %{y:.6g}<extra></extra>"
     data: list[dict[str, Any]] = []
+    omega = typed(W)  # one array, shared by both views
     for axes, show in ((("x", "y"), True), (("x2", "y2"), False)):
         ax = {"xaxis": axes[0], "yaxis": axes[1], "showlegend": show}
-        data.append(_line(L.real, L.imag, "L0(j Omega), Omega > 0", customdata=typed(W),
+        data.append(_line(L.real, L.imag, "L0(j Omega), Omega > 0", customdata=omega,
                           hovertemplate=hover, line={"color": _BLUE}, legendgroup="p", **ax))
         data.append(_line(L.real, -L.imag, "Omega < 0", hoverinfo="skip", legendgroup="n",
                           line={"color": _BLUE, "dash": "dot", "width": 1}, **ax))
