@@ -2,7 +2,7 @@
 
 A result class inherits :class:`DictResult`; its :meth:`~DictResult.to_dict` walks
 :func:`dataclasses.fields` in declaration order (so the order of the fields is the
-order of the JSON keys) and converts each value with :func:`json_value`. A field
+order of the JSON keys) and converts each value with :func:`~vibstab._results.json_value`. A field
 can say, in its ``metadata``, how it is written:
 
 * ``metadata=SKIP`` (``{"json": False}``): left out (a back-reference such as the
@@ -15,7 +15,7 @@ overriding :meth:`~DictResult._json_extra`, which returns ``(key, value, after)`
 triples: ``after`` is the key the entry follows, ``""`` for the start, or None for
 the end (entries are placed one after the other, so each may follow the previous).
 
-The conversions of :func:`json_value`, the only ones applied:
+The conversions of :func:`~vibstab._results.json_value`, the only ones applied:
 
 ==========================  ==============================================
 value                       JSON
@@ -85,7 +85,7 @@ class DictResult:
         """The result as a JSON-ready dict (``json.dumps(result.to_dict())`` works).
 
         Keys are the dataclass fields in declaration order, with the conversions of
-        :func:`json_value`; see :mod:`vibstab._results` for the field metadata.
+        ``json_value``; see ``vibstab._results`` for the field metadata.
         """
         out: dict[str, Any] = {}
         for f in dataclasses.fields(self):  # type: ignore[arg-type]

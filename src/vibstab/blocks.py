@@ -36,8 +36,8 @@ class Block:
     """Base class of the blocks of an instrument chain.
 
     Analytic blocks (``is_analytic = True``) expose :meth:`zeros`, :meth:`poles`,
-    :attr:`k` and :attr:`tau`; the response is ``k prod(p - z) / prod(p - p_i)
-    exp(-2 pi tau p)``.
+    :meth:`gain_constant` (``k``) and :meth:`delay_tau` (``tau``); the response is
+    ``k prod(p - z) / prod(p - p_i) exp(-2 pi tau p)``.
     """
 
     is_analytic: bool = True
@@ -341,7 +341,7 @@ class Rational(Block):
         ----------
         num, den : array_like of float
             Numerator and denominator coefficients in ``s``, highest power first
-            (as :func:`numpy.polyval`); leading zeros are trimmed, ``den`` must not
+            (as ``numpy.polyval``); leading zeros are trimmed, ``den`` must not
             be all zero. The result is rescaled to ``p = s / omega_n`` and made monic.
         natural_frequency_hz : float
             Natural frequency ``f_n`` of the plant in Hz (> 0); ``omega_n = 2 pi f_n``.

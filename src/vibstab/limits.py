@@ -153,7 +153,7 @@ class StabilityLimits(SIResult, DictResult):
         Parameters
         ----------
         gain : float
-            Normalised gain (unit :attr:`gain_unit`).
+            Normalised gain (unit ``gain_unit``).
         """
         return any(lo < gain and (hi is None or gain < hi) for lo, hi in self.stable_gain_intervals)
 
@@ -166,7 +166,7 @@ class StabilityLimits(SIResult, DictResult):
         ``0 < Omega < inf`` twice, once for the mirrored half; ``Omega = 0`` and
         ``Omega = inf`` once). None when the count is unbounded (a loop with a delay
         and ``|L0| -> M > 0``: infinitely many crossings above ``1/M``), when ``gain``
-        is above :attr:`gain_checked_up_to`, when ``-1/g`` lies on a crossing (the
+        is above ``gain_checked_up_to``, when ``-1/g`` lies on a crossing (the
         closed loop is marginal there), or without the loop. For a delay loop the
         limits list the crossings only up to the one that settles every larger gain;
         the crossings that count at ``gain`` (those with ``|L0| >= 1/g``, all below
@@ -176,7 +176,7 @@ class StabilityLimits(SIResult, DictResult):
         Parameters
         ----------
         gain : float
-            Normalised gain (unit :attr:`gain_unit`).
+            Normalised gain (unit ``gain_unit``).
 
         Returns
         -------
@@ -373,7 +373,7 @@ def stability_limits(loop: Loop, *, method: Method = "auto") -> StabilityLimits:
     phase (computed factor by factor). Loops with a delay: recursive subdivision
     with exact enclosures of the phase and of its rate over each interval (each
     factor's phase is monotone), then Brent's method, up to the frequency where the
-    tail is proved monotone; past it the tail rule of :func:`delay_tail` stops at the
+    tail is proved monotone; past it the tail rule of ``delay_tail`` stops at the
     first crossing that settles every larger gain. If ``|L0|`` tends to ``M > 0`` at
     high frequency with a delay (acceleration feedback without a low-pass), all gains
     ``>= 1/M`` are unstable (the closed loop is of neutral type).

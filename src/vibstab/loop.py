@@ -267,7 +267,7 @@ class Loop:
         Parameters
         ----------
         pade_order : int, optional
-            Order of the Pade approximant of the delay (:func:`pade_delay`); needed
+            Order of the Pade approximant of the delay (:func:`~vibstab.loop.pade_delay`); needed
             when the loop has one, ignored otherwise.
 
         Returns
@@ -302,7 +302,7 @@ class Loop:
         ----------
         pade_order : int, optional
             Needed for a loop with a delay: the order of its Pade approximant
-            (:func:`pade_delay`, the same as ``control.pade``). Without it such a loop
+            (:func:`~vibstab.loop.pade_delay`, the same as ``control.pade``). Without it such a loop
             raises :class:`~vibstab.errors.ModelError`.
 
         Notes

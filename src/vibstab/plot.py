@@ -6,7 +6,7 @@ The presentation layer: each function takes a result (a
 :class:`~vibstab.loop.Loop` for convenience (the data then come from
 :func:`vibstab.nyquist_response`), an optional matplotlib ``ax`` to draw into, and
 returns the Axes it drew on. Nothing is computed here; the default frequency grid is
-:func:`vibstab.grids.frequency_grid` (re-exported here as :func:`frequency_grid`).
+:func:`vibstab.grids.frequency_grid` (re-exported here as ``vibstab.plot.frequency_grid``).
 
 matplotlib is imported only when a figure is made, and no computation module imports
 this one: the ``.plot()`` methods of the results import it inside the method.
@@ -96,7 +96,7 @@ def nyquist(
     ax : matplotlib.axes.Axes, optional
         Where to draw; a new figure if None.
     Omega : array_like, optional
-        Frequencies; :func:`frequency_grid` (or the response's) by default.
+        Frequencies; :func:`~vibstab.grids.frequency_grid` (or the response's) by default.
     mirror : bool, optional
         Also draw the negative-frequency half (the complex conjugate), thinner.
     mark_minus_one : bool, optional
@@ -205,7 +205,7 @@ def mobility(
     ax : matplotlib.axes.Axes, optional
         Where to draw; a new figure if None.
     Omega : array_like, optional
-        Frequencies; :func:`frequency_grid` (resolving every closed-loop peak) by
+        Frequencies; :func:`~vibstab.grids.frequency_grid` (resolving every closed-loop peak) by
         default.
     labels : sequence of str, optional
         One legend label per gain; ``"<unit> = <gain>"`` by default.
@@ -253,7 +253,7 @@ def bode(
     ax : (Axes, Axes), optional
         Magnitude and phase axes; a new figure with two stacked axes if None.
     Omega : array_like, optional
-        Frequencies; :func:`frequency_grid` by default.
+        Frequencies; :func:`~vibstab.grids.frequency_grid` by default.
     **kw
         Passed to ``ax.plot`` for both curves.
 

@@ -2,7 +2,7 @@
 
 This layer builds on the model (:mod:`vibstab.loop`) and the stability engine
 (:mod:`vibstab.limits`, for the certification of the pole count). It never imports
-matplotlib at module level: the ``.plot()`` methods import :mod:`._plots` lazily.
+matplotlib at module level: the ``.plot()`` methods import the private ``_plots`` module lazily.
 """
 
 from __future__ import annotations

@@ -98,7 +98,7 @@ def root_locus(
     loop : Loop
         An analytic loop.
     gains : array_like, optional
-        Normalised gains, each finite and > 0 (default: :func:`default_gains`). The
+        Normalised gains, each finite and > 0 (default: ``default_gains``). The
         max gain is added when the loop has one.
     limits : StabilityLimits, optional
         The loop's limits, if already computed.

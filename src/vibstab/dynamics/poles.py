@@ -277,11 +277,11 @@ def closed_loop_poles(
     exact ``F``. For acceleration feedback without a low-pass, ``|L0| -> M > 0``
     and the equation is of neutral type: infinitely many roots tend to the line
     ``Re p = ln(g M) / (2 pi tau)`` (from ``e^{-2 pi tau p} -> -1/(g L0(inf))``),
-    reported as :attr:`ClosedLoopPoles.neutral_abscissa`.
+    reported as ``ClosedLoopPoles.neutral_abscissa``.
 
     *Certification*: the number of roots found with ``Re p > 0`` must equal the
     number of unstable closed-loop poles given by the Nyquist criterion from the
-    engine's crossings (:func:`encirclement_count`). Above the neutral limit
+    engine's crossings (:func:`~vibstab.dynamics.encirclement_count`). Above the neutral limit
     ``g M >= 1`` that number is infinite, and the result is certified when the
     neutral abscissa is positive.
 

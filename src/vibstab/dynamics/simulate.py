@@ -204,7 +204,7 @@ def simulate(
     ------
     ParameterError
         If ``gain`` is not finite and > 0, ``input`` is unknown, or the run would
-        need more than :data:`MAX_SAMPLES` samples.
+        need more than :data:`~vibstab.dynamics.MAX_SAMPLES` samples.
 
     Notes
     -----

@@ -1,7 +1,7 @@
 """Stability maps: the exact engine over grids of parameters (NumPy, xarray, Dask).
 
 :func:`stability_map` evaluates the exact limits of one :class:`ChainStructure`
-over broadcast NumPy arrays; :func:`map_dataset` sweeps a grid into an
+over broadcast NumPy arrays; :func:`~vibstab.maps.dataset.map_dataset` sweeps a grid into an
 :class:`xarray.Dataset` (optionally over Dask); plots live in
 :mod:`vibstab.maps.plot` (imported on demand, it needs matplotlib).
 """

@@ -1,7 +1,7 @@
 """The vectorised exact engine: stability limits of a fixed chain over parameter arrays.
 
 It gives the answers of :func:`vibstab.stability_limits` (to about 1e-12
-relative) for millions of configurations of one :class:`ChainStructure`, chunk by
+relative) for millions of configurations of one :class:`~vibstab.maps.ChainStructure`, chunk by
 chunk, so that memory is bounded by the chunk size. Configurations that the fast
 path cannot certify are handed to the scalar engine and counted.
 """
@@ -72,7 +72,7 @@ def backend(choice: str | None = None, size: int = 0, delay: bool = False) -> st
     choice : {"auto", "numba", "numpy"}, optional
         Default: the environment variable ``VIBSTAB_MAP_BACKEND``, else ``"auto"``.
         ``"auto"`` picks numba when it is installed and either already imported or
-        the map has at least :data:`NUMBA_MIN_CONFIGS` configurations.
+        the map has at least ``NUMBA_MIN_CONFIGS`` configurations.
     size : int
         Number of configurations of the map.
     delay : bool
@@ -214,8 +214,8 @@ def stability_map(
     progress : callable, optional
         Called with the number of configurations finished after each chunk.
     backend : {"auto", "numba", "numpy"}, optional
-        Compiled kernels or NumPy (see :func:`backend`); both give the same numbers
-        to 1e-12 relative.
+        Compiled kernels or NumPy (see :func:`~vibstab.maps.engine.backend`); both give
+        the same numbers to 1e-12 relative.
 
     Returns
     -------

@@ -217,7 +217,7 @@ def derived_cell(feedback: Quantity, n: int) -> DerivedCell:
     feedback : {"acceleration", "velocity", "displacement"}
         The fed-back quantity.
     n : int
-        Number of filters, 0 to :data:`MAX_FILTERS`.
+        Number of filters, 0 to ``MAX_FILTERS`` (6).
 
     Returns
     -------

@@ -213,7 +213,7 @@ def write_response(
     frequency_hz, values : array_like
         Increasing frequencies (Hz) and the complex response.
     comments : sequence of str
-        Header comment lines (written after ``# ``).
+        Header comment lines (each written after ``#`` and a space).
     form : {"polar", "complex"}
         Columns ``magnitude_db, phase_deg`` (unwrapped) or ``real, imag``.
 

@@ -580,7 +580,7 @@ def fit_response(response: FrequencyResponse, model: str, *,
     Returns
     -------
     FitResult
-        With :attr:`FitResult.warnings` listing every reason not to trust it.
+        With ``FitResult.warnings`` listing every reason not to trust it.
 
     Raises
     ------
@@ -604,7 +604,7 @@ def fit_response(response: FrequencyResponse, model: str, *,
     ``s^2 = sum r^2 / (2 N - p)``, carried to SI units by the derivative of each
     parameter's transform; a null direction of ``J`` makes them infinite.
 
-    Warnings are raised (in :attr:`FitResult.warnings`, not as Python warnings)
+    Warnings are raised (in ``FitResult.warnings``, not as Python warnings)
     for: a parameter at its bound, a standard error above the value, a
     rank-deficient Jacobian or two estimates correlated beyond 0.999
     (ill-determined); a residual above 0.1 rms; a residual

@@ -25,7 +25,7 @@ interpolation (straight lines in ``ln |H|`` and phase against ``ln f``) by at mo
 
     ``e_k = SAFETY * h_k^2 / 8 * c_k + noise``
 
-on the segment ``k`` of width ``h_k`` (in ``ln f``): the interpolation error of a
+on the segment ``k`` of width ``h_k`` (in ``ln f``): the interpolation error [1]_ of a
 function whose second derivative is at most ``SAFETY = 2`` times ``c_k``, the
 largest second divided difference of the samples over the segment and its two
 neighbours; ``noise`` is the block's stated sample error (magnitude %, phase

@@ -98,7 +98,7 @@ class MeasuredLimits(SIResult, DictResult):
         How the limits were found.
     max_gain_interval, critical_frequency_interval : (float, float) or None
         Enclosures of the true max gain and critical frequency (normalised) under
-        :attr:`assumption` (the upper end may be ``inf``); None when not assessable.
+        ``assumption`` (the upper end may be ``inf``); None when not assessable.
     outside : {"end", "trend", "peak"}
         The assumption beyond the measured range (see
         :mod:`vibstab.rig.measured_bounds`).
@@ -166,7 +166,7 @@ class MeasuredLimits(SIResult, DictResult):
         Parameters
         ----------
         gain : float
-            Normalised gain (unit :attr:`gain_unit`, >= 0).
+            Normalised gain (unit ``gain_unit``, >= 0).
         """
         if gain >= self.gain_checked_up_to:
             return None
@@ -182,7 +182,7 @@ class MeasuredLimits(SIResult, DictResult):
         Parameters
         ----------
         gain : float
-            Normalised gain (unit :attr:`gain_unit`).
+            Normalised gain (unit ``gain_unit``).
 
         Returns
         -------
@@ -198,7 +198,7 @@ class MeasuredLimits(SIResult, DictResult):
         Parameters
         ----------
         gain : float
-            Normalised gain (unit :attr:`gain_unit`, >= 0).
+            Normalised gain (unit ``gain_unit``, >= 0).
         """
         for lo, hi in self.stable_gain_intervals:
             if lo < gain < hi:

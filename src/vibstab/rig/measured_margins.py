@@ -55,7 +55,7 @@ class MeasuredMargins(DictResult):
         Factor (and dB) by which the gain can grow before instability; None when
         unbounded or not decided by the data.
     gain_margin_interval : (float, float) or None
-        Its enclosure (from :attr:`MeasuredLimits.max_gain_interval`).
+        Its enclosure (from ``MeasuredLimits.max_gain_interval``).
     phase_margin_deg, crossover_frequency, delay_margin : float or None
         As :class:`vibstab.Margins` (normalised ``Omega`` and ``tau``); None when
         ``|g L0| = 1`` nowhere, or when the margins cannot be assessed.

@@ -110,7 +110,8 @@ class ChainElement:
     Attributes
     ----------
     type : str
-        One of :data:`CHAIN_KEYS`.
+        One of ``highpass``, ``integrator``, ``lowpass``, ``highpass2``,
+        ``lowpass2``, ``delay``, ``rational``, ``measured`` (the keys of ``CHAIN_KEYS``).
     name : str
         A label ("charge amplifier").
     corner_hz, damping, seconds : float or None

@@ -73,7 +73,7 @@ FORM_TAUS = (0.001, 0.01, 0.03, 0.1)
 
 @cache
 def velocity_delay_forms() -> tuple[DelayForm, ...]:
-    """:class:`DelayForm` on the grid :data:`FORM_ZETAS` x :data:`FORM_TAUS`."""
+    """:class:`DelayForm` on the grid ``FORM_ZETAS`` x ``FORM_TAUS``."""
     series = velocity_delay_series()
     out = []
     for z in FORM_ZETAS:
