@@ -166,3 +166,27 @@ def test_non_loop_is_a_parameter_error() -> None:
         vs.stability_limits("velocity")  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="method"):
         vs.stability_limits(vs.make_loop("velocity", 0.05), method="newton")  # type: ignore[arg-type]
+
+
+def test_sampled_term_enclosures_hold_on_dense_samples() -> None:
+    # the measured terms' exact enclosures against dense evaluation of the interpolant
+    from vibstab._factors import SampledTerm, Terms
+
+    rng = np.random.default_rng(10)
+    w = np.geomspace(0.1, 100.0, 25)
+    phase = np.cumsum(rng.normal(0.0, 0.4, w.size))
+    s = SampledTerm.from_samples(w, phase, rng.normal(0.0, 0.1, w.size))
+    terms = Terms(loop_factors(vs.make_loop("velocity", 0.05, highpass=1, alpha=3.0,
+                                            delay=0.2)), (s,))
+    for a, b in [(0.1, 100.0), (0.13, 0.2), (0.9, 1.1), (5.0, 7.5), (0.5, 60.0)]:
+        x = np.union1d(np.geomspace(a, b, 4001), w[(w >= a) & (w <= b)])  # with the knots
+        p = terms.phase(x)
+        lo, hi = terms.phase_range(a, b, float(p[0]), float(p[-1]))
+        assert lo <= p.min() and p.max() <= hi
+        r = np.diff(p) / np.diff(x)  # mean rates: each lies within the rate bounds
+        rlo, rhi = terms.rate_bounds(a, b)
+        assert rlo <= r.min() + 1e-9 * abs(r.min()) and r.max() <= rhi + 1e-9 * abs(r.max())
+        slo, shi = s.phase_range(a, b)
+        q = s.phase(x)
+        assert slo == pytest.approx(q.min(), abs=1e-12) and shi == pytest.approx(q.max(),
+                                                                                abs=1e-12)
