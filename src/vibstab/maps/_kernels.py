@@ -642,8 +642,13 @@ def delay_kernel(  # type: ignore[no-untyped-def]
                 guess = prev + step
             elif lo > 0.0:
                 guess = lo
-            else:  # no lower bound yet: start at the resonance, where the plant's phase turns
-                guess = min(0.5 * hi, 1.0)
+            else:  # no lower bound yet: the geometric mean of the corners 1, 1/a_i, b_j
+                lg = 0.0
+                for kk in range(al.shape[0]):
+                    lg -= math.log(al[kk, i])
+                for kk in range(nb):
+                    lg += math.log(be[kk, i])
+                guess = min(0.5 * hi, math.exp(lg / (1 + al.shape[0] + nb)))
             w, g, d, ok = _bracketed_newton(a_rad, z, al, be, i, t, level, lo, hi, guess)
             step = 2.0 * math.pi / abs(d)
             if not ok:

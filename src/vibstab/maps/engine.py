@@ -448,6 +448,12 @@ def _delay_chunk(
     bad = ~(mono_ok > 0)
     prev = np.zeros(n)
     step = np.zeros(n)  # 2 pi / |phi'| at the previous crossing: the next one's first guess
+    lg = np.zeros(n)
+    for a in p.alphas:
+        lg -= np.log(a)
+    for b in p.betas:
+        lg += np.log(b)
+    corners = np.exp(lg / (1 + s.highpass + s.lowpass))
     idx = np.flatnonzero(~bad)
     q = s.first_odd_level()
     a_rad = s.quarters_at_zero * _HALF_PI
@@ -461,8 +467,8 @@ def _delay_chunk(
         lo = np.maximum(prev[idx], (b_rad - level) / rate)
         hi = np.maximum((a_rad - level) / rate, lo)
         lv = np.full(idx.size, level)
-        # no lower bound yet: start at the resonance, where the plant's phase turns
-        first = np.where(lo > 0.0, lo, np.minimum(0.5 * hi, 1.0))
+        # no lower bound yet: the geometric mean of the corners 1, 1/a_i, b_j
+        first = np.where(lo > 0.0, lo, np.minimum(0.5 * hi, corners[idx]))
         guess = np.where(step[idx] > 0.0, prev[idx] + step[idx], first)
         w, g, d, cert = bracketed_newton(s, sub, lv, lo, hi, guess)
         step[idx] = 2.0 * math.pi / np.abs(d)
