@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -110,6 +112,23 @@ def test_without_numba_the_numpy_path_is_used(monkeypatch):
     monkeypatch.setattr(engine, "_numba_chunk", lambda s, p: called.append(1))
     r = stability_map(ChainStructure("velocity", 2), 0.05, [10.0, 10.0])
     assert not called and math.isfinite(r.max_gain.item())
+
+
+def test_without_numba_installed_in_a_fresh_interpreter():
+    # numba made unimportable: auto runs NumPy, numba is refused with the extra named
+    code = (
+        "import sys\nsys.modules['numba'] = None\n"
+        "from vibstab.maps import ChainStructure, stability_map, engine\n"
+        "import vibstab as vs\n"
+        "r = stability_map(ChainStructure('velocity', 2), [0.05] * 5, [[10.0] * 5] * 2)\n"
+        "print(engine.backend('auto', 10**9), engine.numba_available(), r.max_gain[0])\n"
+        "try:\n    engine.backend('numba')\nexcept vs.ParameterError as e:\n    print(e)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.splitlines()
+    assert out[0].startswith("numpy False ") and "vibstab[map]" in out[1]
+    lim = vs.stability_limits(vs.make_loop("velocity", 0.05, highpass=2, alpha=10.0))
+    assert float(out[0].split()[2]) == pytest.approx(lim.max_gain, rel=1e-12)
 
 
 def test_map_result_equality_and_dict():

@@ -58,10 +58,13 @@ spends that on about 2e6 rational or 2e5 delay configurations
 def numba_available() -> bool:
     """Whether numba can be imported (the ``[map]`` extra installs it)."""
     if "numba" in sys.modules:
-        return True
+        return sys.modules["numba"] is not None  # None: import blocked
     import importlib.util
 
-    return importlib.util.find_spec("numba") is not None
+    try:
+        return importlib.util.find_spec("numba") is not None
+    except (ImportError, ValueError):
+        return False
 
 
 def backend(choice: str | None = None, size: int = 0, delay: bool = False) -> str:
@@ -101,7 +104,7 @@ def backend(choice: str | None = None, size: int = 0, delay: bool = False) -> st
         return "numba"
     if not numba_available():
         return "numpy"
-    if "numba" in sys.modules or size >= NUMBA_MIN_CONFIGS[delay]:
+    if sys.modules.get("numba") is not None or size >= NUMBA_MIN_CONFIGS[delay]:
         return "numba"
     return "numpy"
 
