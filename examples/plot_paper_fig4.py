@@ -9,25 +9,25 @@ the plant's resonance: the instability the paper's Fig. 4b shows.
 """
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 import vibstab as vs
+from vibstab import plot as vplot
 
 loop = vs.make_loop("velocity", zeta=0.05, highpass=2, alpha=10.0)
 lim = vs.stability_limits(loop)
 print(f"exact max gain g/c_crit = {lim.max_gain:.10g} at Omega = {lim.critical_frequency:.6g}")
-print(f"paper (Tables 1 and 2): {lim.approximation.max_gain:g} at {lim.approximation.critical_frequency:g}")
+ap = lim.approximation
+print(f"paper (Tables 1 and 2): {ap.max_gain:g} at {ap.critical_frequency:g}")
 
-omega = np.geomspace(0.01, 10.0, 4000)
+fractions = (0.0, 0.1, 0.5, 0.999)
+gains = [f * lim.max_gain for f in fractions]
 fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
-ax.loglog(omega, np.abs(loop.plant.mobility(omega)), "k--", label="uncontrolled plant")
-for fraction in (0.1, 0.5, 0.999):
-    g = fraction * lim.max_gain
-    ax.loglog(omega, np.abs(loop.closed_loop_mobility(omega, g)),
-              label=f"{fraction:g} x max gain (g/c_crit = {g:.3g})")
+# vibstab.plot.mobility draws on the adaptive grid of vibstab.grids.frequency_grid,
+# which resolves the sharp closed-loop peak at 99.9 % of the limit.
+vplot.mobility(loop, gains, ax=ax, labels=["uncontrolled plant"] + [
+    f"{f:g} x max gain (g/c_crit = {g:.3g})" for f, g in zip(fractions[1:], gains[1:], strict=True)])
 ax.axvline(lim.critical_frequency, color="0.6", lw=0.8)
-ax.set_xlabel(r"normalised frequency $\Omega = \omega/\omega_n$")
-ax.set_ylabel(r"mobility $|v/f_p|$ (normalised)")
+ax.set_xlim(0.01, 10.0)
 ax.legend(fontsize=8)
 ax.set_title("Velocity feedback, two high-pass filters, alpha = 10")
 plt.show()
