@@ -24,8 +24,11 @@ gains = [f * lim.max_gain for f in fractions]
 fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
 # vibstab.plot.mobility draws on the adaptive grid of vibstab.grids.frequency_grid,
 # which resolves the sharp closed-loop peak at 99.9 % of the limit.
-vplot.mobility(loop, gains, ax=ax, labels=["uncontrolled plant"] + [
-    f"{f:g} x max gain (g/c_crit = {g:.3g})" for f, g in zip(fractions[1:], gains[1:], strict=True)])
+labels = ["uncontrolled plant"] + [
+    f"{f:g} x max gain (g/c_crit = {g:.3g})"
+    for f, g in zip(fractions[1:], gains[1:], strict=True)
+]
+vplot.mobility(loop, gains, ax=ax, labels=labels)
 ax.axvline(lim.critical_frequency, color="0.6", lw=0.8)
 ax.set_xlim(0.01, 10.0)
 ax.legend(fontsize=8)
