@@ -384,16 +384,20 @@ paper's g/c = (g/c_crit)/zeta.</p>
 """
 
 
-def _draw(names: tuple[str, ...], out_dir: Path, n_jobs: int,
-          say: Callable[[str], None]) -> tuple[ProcessPoolExecutor | None,
-                                               list[Future[tuple[FigureData, list[str], bytes]]]]:
+def _draw(names: tuple[str, ...], out_dir: Path, n_jobs: int, say: Callable[[str], None],
+          with_audit: bool) -> tuple[ProcessPoolExecutor | None,
+                                     list[Future[tuple[FigureData, list[str], bytes]]],
+                                     Future[list[AuditEntry]] | None]:
+    """Start the drawing processes; with the audit, its time-domain part goes first."""
+    from .audit.timedomain import claims
     from .draw import build_and_save
 
     if n_jobs > 1 and len(names) > 1:
         say(f"drawing {len(names)} figures in {n_jobs} processes ...")
         pool = ProcessPoolExecutor(max_workers=n_jobs, mp_context=get_context("spawn"))
-        return pool, [pool.submit(build_and_save, n, str(out_dir)) for n in names]
-    return None, []
+        td = pool.submit(claims) if with_audit else None
+        return pool, [pool.submit(build_and_save, n, str(out_dir)) for n in names], td
+    return None, [], None
 
 
 def build(
@@ -431,7 +435,7 @@ def build(
     t0 = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
     n_jobs = min(2, os.cpu_count() or 1) if jobs is None else max(1, int(jobs))
-    pool, futures = _draw(sel.figures, out_dir, n_jobs, say)
+    pool, futures, td = _draw(sel.figures, out_dir, n_jobs, say, sel.audit)
     try:
         rows: list[TableRow] = []
         entries: list[AuditEntry] = []
@@ -442,7 +446,7 @@ def build(
             rows = all_rows()
         if sel.audit:
             say(f"audit of the paper's claims ({len(rows)} table rows) ...")
-            entries = audit(rows)
+            entries = audit(rows, time_domain=None if td is None else td.result())
         drawn: list[tuple[FigureData, bytes]] = []
         listed: list[tuple[FigureData, list[str]]] = []
         for i, name in enumerate(sel.figures):

@@ -36,16 +36,26 @@ def paper_section(ref: str) -> str:
     return "section6"
 
 
-def audit(rows: list[TableRow]) -> list[AuditEntry]:
+def audit(rows: list[TableRow], *,
+          time_domain: list[AuditEntry] | None = None) -> list[AuditEntry]:
     """Check every claim; ``rows`` are the tables from :func:`vibstab.paper.tables.all_rows`.
+
+    Parameters
+    ----------
+    rows : list of TableRow
+        Tables 1-3.
+    time_domain : list of AuditEntry, optional
+        :func:`.timedomain.claims`, if already computed (``vibstab paper`` computes it in
+        a drawing process, off the critical path).
 
     Returns
     -------
     list of AuditEntry
         In the paper's order.
     """
-    return [*section2.claims(), *section3.claims(rows), *section4.claims(rows),
-            *timedomain.claims(), *section5.claims(), *section6.claims()]
+    td = timedomain.claims() if time_domain is None else time_domain
+    return [*section2.claims(), *section3.claims(rows), *section4.claims(rows), *td,
+            *section5.claims(), *section6.claims()]
 
 
 REQUIRED_REFS: tuple[str, ...] = (
