@@ -70,6 +70,10 @@ INVENTORIES: dict[str, tuple[str, str, dict[tuple[str, str], str]]] = {
             ("py:function", "scipy.optimize.brentq"): (
                 "reference/generated/scipy.optimize.brentq.html#scipy.optimize.brentq"
             ),
+            ("py:function", "scipy.optimize.minimize_scalar"): (
+                "reference/generated/scipy.optimize.minimize_scalar.html"
+                "#scipy.optimize.minimize_scalar"
+            ),
             ("py:function", "scipy.linalg.expm"): (
                 "reference/generated/scipy.linalg.expm.html#scipy.linalg.expm"
             ),
