@@ -238,6 +238,14 @@ def test_downloaded_toml_gives_the_same_max_gain(page: Any, server: Server, tmp_
     saved = json.loads(results.read_text())
     assert saved["limits"]["max_gain"] == pytest.approx(shown, rel=1e-9)
     assert saved["gain_fraction"] == pytest.approx(0.5, rel=1e-12)
+    # each plot as SVG and PNG, drawn in the browser
+    for fmt, magic in (("svg", b"<svg"), ("png", b"\x89PNG")):
+        with page.expect_download() as info:
+            page.click(f"#save-nyquist-{fmt}")
+        image = tmp_path / f"nyquist.{fmt}"
+        info.value.save_as(image)
+        assert image.read_bytes().startswith(magic)
+        assert info.value.suggested_filename == f"vibstab-nyquist.{fmt}"
 
 
 PAINTED = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
