@@ -17,7 +17,9 @@ import pytest
 docscrape = pytest.importorskip("numpydoc.docscrape")
 
 #: Modules whose public names (``__all__``, else the names without a leading underscore
-#: defined in the module itself) make up the documented API.
+#: defined in the module itself) make up the documented API: every module with a page
+#: or a section in ``docs/api`` (``vibstab.rig.measured_bounds`` is shown there by its
+#: module docstring only: its functions are the internals of the measured limits).
 PUBLIC_MODULES = (
     "vibstab",
     "vibstab.rig",
@@ -30,9 +32,16 @@ PUBLIC_MODULES = (
     "vibstab.paper.figures",
     "vibstab.paper.derive",
     "vibstab.paper.report",
+    "vibstab.paper.section5",
+    "vibstab.paper.timedomain",
+    "vibstab.paper.audit",
+    "vibstab.paper.draw",
     "vibstab.dynamics",
     "vibstab.grids",
     "vibstab.nyquist",
+    "vibstab.loop",
+    "vibstab.maps.engine",
+    "vibstab.rig.plots",
 )
 
 

@@ -46,6 +46,13 @@ def draw_inset(panel: Panel, ax: Axes) -> Axes | None:
     """Draw ``panel.inset`` (a box around the critical point) enlarged in a corner of ``ax``.
 
     Returns the inset Axes, or None when the panel has no inset.
+
+    Parameters
+    ----------
+    panel : Panel
+        A panel of a :class:`~vibstab.paper.figures.FigureData`.
+    ax : matplotlib.axes.Axes
+        The panel's axes.
     """
     if panel.inset is None:
         return None
@@ -66,7 +73,16 @@ def draw_inset(panel: Panel, ax: Axes) -> Axes | None:
 
 
 def draw_panel(panel: Panel, ax: Axes) -> Axes:
-    """Draw one panel into ``ax`` (with its inset, if any) and return it."""
+    """Draw one panel into ``ax`` (with its inset, if any) and return it.
+
+    Parameters
+    ----------
+    panel : Panel
+        A panel of a :class:`~vibstab.paper.figures.FigureData`: its curves, axis
+        labels and kind (Nyquist, mobility, ...).
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    """
     _curves(panel, ax)
     if panel.kind == "nyquist":
         _critical_point(panel, ax)
@@ -85,7 +101,13 @@ def draw_panel(panel: Panel, ax: Axes) -> Axes:
 
 
 def draw(fig_data: FigureData) -> Figure:
-    """A matplotlib Figure of ``fig_data``, its parameters written below the axes."""
+    """A matplotlib Figure of ``fig_data``, its parameters written below the axes.
+
+    Parameters
+    ----------
+    fig_data : FigureData
+        A figure from :mod:`vibstab.paper.figures` (one or more panels).
+    """
     from matplotlib.figure import Figure
 
     n = len(fig_data.panels)
@@ -101,6 +123,15 @@ def draw(fig_data: FigureData) -> Figure:
 
 def save(fig_data: FigureData, out_dir: Path, dpi: int = DPI) -> tuple[list[Path], bytes, str]:
     """Write ``<id>.png`` and ``<id>.svg`` into ``out_dir``.
+
+    Parameters
+    ----------
+    fig_data : FigureData
+        A figure from :mod:`vibstab.paper.figures`.
+    out_dir : pathlib.Path
+        An existing directory; files of the same names are overwritten.
+    dpi : int, default 200
+        Resolution of the PNG.
 
     Returns
     -------
@@ -123,6 +154,13 @@ def build_and_save(name: str, out_dir: str) -> tuple[FigureData, list[str], byte
     """Compute figure ``name`` (:data:`~vibstab.paper.figures.FIGURES`) and :func:`save` it.
 
     For a worker process: returns the figure's data, the file names and the PNG bytes.
+
+    Parameters
+    ----------
+    name : str
+        A figure id, a key of :data:`~vibstab.paper.figures.FIGURES` (``"fig4b"``).
+    out_dir : str
+        An existing directory to write ``<name>.png`` and ``<name>.svg`` into.
     """
     from .figures import FIGURES
 

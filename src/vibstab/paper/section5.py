@@ -137,7 +137,15 @@ def rig_loop(
 
 
 def loop_parameters(feedback: Quantity, cutoff_hz: float) -> dict[str, float]:
-    """The canonical loop's values, naming only the blocks it contains (SI)."""
+    """The canonical loop's values, naming only the blocks it contains (SI).
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        Fed-back quantity: 0, 1 or 2 leaky integrators after the charge amplifier.
+    cutoff_hz : float
+        Charge amplifier cut-off in Hz (0.2, 1 or 10 in Figs 8 and 9).
+    """
     pl = plant()
     out = {"mass_kg": MASS_KG.value, "stiffness_n_per_m": pl.stiffness_n_per_m or 0.0,
            "damping_ns_per_m": pl.damping_ns_per_m or 0.0, "zeta": pl.zeta,
@@ -149,7 +157,13 @@ def loop_parameters(feedback: Quantity, cutoff_hz: float) -> dict[str, float]:
 
 
 def assumptions(feedback: Quantity) -> tuple[str, ...]:
-    """The assumed values that the loop of ``feedback`` contains, one line each."""
+    """The assumed values that the loop of ``feedback`` contains, one line each.
+
+    Parameters
+    ----------
+    feedback : {"acceleration", "velocity", "displacement"}
+        Fed-back quantity: 0, 1 or 2 leaky integrators after the charge amplifier.
+    """
     out = [f"power amplifier: first-order high-pass at {POWER_AMP_HIGHPASS_HZ.value:g} Hz"]
     if feedback != "acceleration":
         n = QUANTITIES.index(feedback)
@@ -197,6 +211,15 @@ def sensitivity(
 
     The integrator choice does not apply to acceleration feedback (no integrator): its
     rows have ``integrator_hz = None`` once per power-amplifier corner.
+
+    Parameters
+    ----------
+    power_amp_corners : tuple of float or None
+        Power-amplifier high-pass corners in Hz (None: no high-pass); by default
+        :data:`POWER_AMP_CORNERS_HZ`.
+    integrator_choices : tuple of float or None
+        Leaky-integrator corners in Hz (None: the charge amplifier's cut-off, the
+        canonical choice); by default :data:`INTEGRATOR_CHOICES`.
 
     Returns
     -------

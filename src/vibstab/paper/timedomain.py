@@ -106,7 +106,14 @@ def _envelope(t: FloatArray, x: FloatArray) -> tuple[FloatArray, FloatArray]:
 
 
 def td_figure(figure: str) -> FigureData:
-    """Figure ``td<N><letter>``: impulse-response envelopes and the root locus."""
+    """Figure ``td<N><letter>``: impulse-response envelopes and the root locus.
+
+    Parameters
+    ----------
+    figure : str
+        One of the paper's figures in :data:`LOOPS` (``"fig4a"`` ... ``"fig6c"``),
+        whose loop is simulated at the gains of :data:`FRACTIONS`.
+    """
     from ..dynamics import root_locus
 
     o = onset(figure)

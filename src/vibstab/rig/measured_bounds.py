@@ -3,7 +3,7 @@
 A measured block is known at its samples only. Two things are therefore assumed,
 and every answer states them:
 
-**Beyond the measured range** (:func:`side_bounds`), a bound of each block's
+**Beyond the measured range** (``side_bounds``), a bound of each block's
 magnitude on each side, from one of
 
 * ``"end"`` (the default): beyond each end, the block's magnitude does not exceed
@@ -20,7 +20,7 @@ magnitude on each side, from one of
   a side with no stated bound is unbounded, and the answer is proved from stated
   bounds only.
 
-**Between samples** (:func:`sample_errors`), the true response differs from the
+**Between samples** (``sample_errors``), the true response differs from the
 interpolation (straight lines in ``ln |H|`` and phase against ``ln f``) by at most
 
     ``e_k = SAFETY * h_k^2 / 8 * c_k + noise``
@@ -33,7 +33,7 @@ degrees, as bounds). The assumption is that the response curves between samples
 no more than twice as fast as the samples show: no resonance narrower than the
 sample spacing.
 
-From these, :func:`limit_intervals` encloses the max gain and the critical
+From these, ``limit_intervals`` encloses the max gain and the critical
 frequency and ``margin_intervals`` the phase and delay margins.
 
 References

@@ -345,7 +345,7 @@ def measured_limits(
 
     The error of that interpolation is not assumed small: ``max_gain_interval`` and
     ``critical_frequency_interval`` enclose the true limit (see
-    :func:`vibstab.rig.measured_bounds.limit_intervals`). Measured on the issue-15
+    ``vibstab.rig.measured_bounds.limit_intervals``). Measured on the issue-15
     acceleration rig (2nd-order low-pass 1 kHz, damping 0.7, and a 200 us delay,
     measured 0.01 Hz-20 kHz, true 4.61695 kg), noise-free: relative width 0.29 at 5
     points per decade, 0.088 at 10, 1.3e-3 at 20, 2.9e-4 at 80, each containing the

@@ -129,7 +129,15 @@ def analysis_figures(
 
 
 def nyquist_overlay(c: OpenLoopComparison, ax: Axes | None = None) -> Axes:
-    """Simulated (solid) and measured (dotted) Nyquist loci, as the paper's Fig. 8."""
+    """Simulated (solid) and measured (dotted) Nyquist loci, as the paper's Fig. 8.
+
+    Parameters
+    ----------
+    c : OpenLoopComparison
+        A model against a measured open loop (:func:`vibstab.rig.compare_open_loop`).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure if None.
+    """
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -149,7 +157,13 @@ def nyquist_overlay(c: OpenLoopComparison, ax: Axes | None = None) -> Axes:
 
 
 def fit_figure(fit: FitResult) -> Figure:
-    """Data against fit (magnitude, phase) and the residuals in dB and degrees."""
+    """Data against fit (magnitude, phase) and the residuals in dB and degrees.
+
+    Parameters
+    ----------
+    fit : FitResult
+        A fit from :func:`vibstab.rig.fit_response`.
+    """
     import matplotlib.pyplot as plt
 
     f = fit.frequency_hz
@@ -178,7 +192,15 @@ def fit_figure(fit: FitResult) -> Figure:
 
 
 def save_figure(fig: Figure, path: Path) -> Path:
-    """Write ``fig`` to ``path`` (110 dpi, tight) and close it; returns ``path``."""
+    """Write ``fig`` to ``path`` (110 dpi, tight) and close it; returns ``path``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure; it is closed after writing.
+    path : pathlib.Path
+        Output file; the format follows its suffix (``.png``, ``.svg``, ``.pdf``).
+    """
     import matplotlib.pyplot as plt
 
     fig.savefig(path, dpi=110, bbox_inches="tight")

@@ -23,7 +23,14 @@ SECTIONS: tuple[tuple[str, str], ...] = (
 
 
 def paper_section(ref: str) -> str:
-    """The section anchor (``"section2"`` ... ``"section6"``) of an audit ``ref``."""
+    """The section anchor (``"section2"`` ... ``"section6"``) of an audit ``ref``.
+
+    Parameters
+    ----------
+    ref : str
+        The place of a claim in the paper, as in ``AuditEntry.ref``
+        (``"Eq. 6a"``, ``"Fig. 4 caption"``, ``"Table 3"``, ``"Section 5"``).
+    """
     if ref.startswith(("Fig. 2", "Fig. 3a")):
         return "section2"
     if ref.startswith(("Fig. 3b", "Fig. 4", "Table 1", "Table 2", "Section 3")) or ref in (
