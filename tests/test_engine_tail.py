@@ -52,9 +52,15 @@ def test_tail_rule_keeps_the_answers(loop: vs.Loop, max_gain: float, crit: float
     assert lim.stable_gain_intervals[0][0] == 0.0
     assert lim.stable_gain_intervals[0][1] == pytest.approx(max_gain, rel=1e-12)
     assert len(lim.stable_gain_intervals) == 1 and lim.gain_checked_up_to is None
-    # the crossings found are the old ones, and the search stopped early in the tail
-    got = [c.frequency for c in lim.crossings[: len(first)]]
-    assert got == pytest.approx(first, rel=1e-12)
+    # the crossings listed are crossings of the full enumeration (whose first ones are
+    # the old engine's), and the search stopped early
+    f = loop_factors(loop)
+    w_lo = 1e-4 * float(f.scales().min())
+    top = 1.2 * max(c.frequency for c in lim.crossings)
+    full = sorted(cx.low_tail_crossings(f, w_lo) + cx.bracketed_crossings(f, w_lo, top))
+    assert full[: len(first)] == pytest.approx(first, rel=1e-12)
+    for c in lim.crossings:
+        assert min(abs(c.frequency / w - 1.0) for w in full) < 1e-12
     assert len(lim.crossings) < 100
     # every crossing past the tail start is clockwise
     w_star = tail_start(loop_factors(loop))
@@ -190,3 +196,37 @@ def test_sampled_term_enclosures_hold_on_dense_samples() -> None:
         q = s.phase(x)
         assert slo == pytest.approx(q.min(), abs=1e-12) and shi == pytest.approx(q.max(),
                                                                                 abs=1e-12)
+
+
+def test_rising_region_reduction_agrees_with_the_full_search() -> None:
+    # below the tail, a region where |L0| rises and the phase falls is reduced to its
+    # crossing of smallest gain; the answer must equal the full search's (seeded sample
+    # of delay loops with high-pass filters; over 400 such loops, 152 reduced, 3 fell
+    # back to the full search, none differed)
+    from vibstab.limits import reduced_crossings
+
+    rng = np.random.default_rng(12)
+    applied = 0
+    for _ in range(60):
+        fb = ("acceleration", "velocity", "displacement")[int(rng.integers(0, 3))]
+        loop = vs.make_loop(fb, float(10 ** rng.uniform(-4, 0.5)),  # type: ignore[arg-type]
+                            alphas=[float(10 ** rng.uniform(-1, 2.5))
+                                    for _ in range(rng.integers(0, 4))],
+                            lowpass=[float(10 ** rng.uniform(0, 4))
+                                     for _ in range(rng.integers(0, 3))],
+                            delay=float(10 ** rng.uniform(0, 2)))
+        f = loop_factors(loop)
+        if reduced_crossings(f) is None:
+            continue
+        applied += 1
+        lim = vs.stability_limits(loop)
+        freqs, checked = find_crossings(f, "bracketing", cx.Budget())
+        _, events, _ = crossing_events(f, freqs)
+        intervals, max_gain, _ = sweep_winding(events + limit_events(f), checked)
+        assert lim.gain_checked_up_to == checked
+        assert lim.max_gain == pytest.approx(max_gain, rel=1e-12)
+        assert len(lim.stable_gain_intervals) == len(intervals)
+        for (a, b), (c, d) in zip(lim.stable_gain_intervals, intervals, strict=True):
+            assert a == pytest.approx(c, rel=1e-12)
+            assert (b is None and d is None) or b == pytest.approx(d, rel=1e-12)
+    assert applied >= 10

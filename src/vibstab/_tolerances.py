@@ -102,3 +102,8 @@ MAX_FREQUENCY = 1e150
 """No search goes above ``Omega = 1e150``: beyond it ``Omega**2`` overflows in the
 factors' magnitudes and rates. A delay loop whose tail is not settled by then is
 reported exact only below ``gain_checked_up_to``; a rational loop is refused."""
+
+RISING_MIN_CROSSINGS = 20
+"""A region below the tail where ``|L0|`` rises and the phase falls is reduced to its
+one crossing of smallest gain only when it holds at least 20 (fewer cost less to
+enumerate than to reason about)."""

@@ -393,10 +393,18 @@ def stability_limits(loop: Loop, *, method: Method = "auto") -> StabilityLimits:
 
     f = loop_factors(loop)
     chosen = _choose_method(f, method)
-    freqs, checked = find_crossings(f, chosen, cx.Budget())
-    crossings, events, accuracy = crossing_events(f, freqs)
-    events += limit_events(f)
-    intervals, max_gain, crit = sweep_winding(events, checked)
+    budget = cx.Budget()
+    reduced = reduced_crossings(f, budget) if chosen == "bracketing" and f.tau > 0.0 else None
+    if reduced is not None:
+        freqs, checked, g_r = reduced
+        crossings, events, accuracy = crossing_events(f, freqs)
+        intervals, max_gain, crit = sweep_winding(events + limit_events(f), checked)
+        if not all(hi is not None and hi <= g_r for _, hi in intervals):
+            reduced = None  # a stable interval above the reduced region's gains: search it
+    if reduced is None:
+        freqs, checked = find_crossings(f, chosen, budget)
+        crossings, events, accuracy = crossing_events(f, freqs)
+        intervals, max_gain, crit = sweep_winding(events + limit_events(f), checked)
     if checked is not None and max_gain is None:
         # the tail was not followed to the end: the limit is at least ``checked``
         max_gain, crit = checked, math.inf
@@ -458,11 +466,77 @@ def find_crossings(
         w_hi = tol.RATIONAL_GRID_FACTOR * smax
         freqs += cx.bracketed_crossings(f, w_lo, w_hi, budget)
         return freqs + _rational_tail(f, w_hi, budget), None
-    w_star = tail_start(f)
-    w_mid = max(w_lo, min(w_star, max(10.0 * smax, 2.0 / f.tau), tol.MAX_FREQUENCY))
+    w_mid, w_star = _delay_bounds(f)
     freqs += cx.bracketed_crossings(f, w_lo, w_mid, budget)
     tail, checked = delay_tail(f, w_mid, w_star, freqs, budget)
     return freqs + tail, checked
+
+
+def _delay_bounds(f: Factors) -> tuple[float, float]:
+    """``(w_mid, w_star)``: where the full search of a delay loop ends, and the tail start."""
+    smin, smax = _scale_range(f)
+    w_star = tail_start(f)
+    w_lo = tol.LOW_GRID_FACTOR * smin
+    return max(w_lo, min(w_star, max(10.0 * smax, 2.0 / f.tau), tol.MAX_FREQUENCY)), w_star
+
+
+def rising_region(f: Factors, w_lo: float, w_hi: float) -> tuple[float, float] | None:
+    """An interval of ``[w_lo, w_hi]`` where ``|L0|`` rises and the phase falls, or None.
+
+    ``[w_a, w_r]`` between the last two stationary points of ``|L0|`` below ``w_hi`` (or
+    from ``w_lo``), where ``|L0(w_r)| > |L0(w_a)|``, the phase rate is provably
+    negative (:meth:`Factors.rate_bounds`) and at least
+    :data:`~vibstab._tolerances.RISING_MIN_CROSSINGS` levels are crossed.
+    """
+    turns = [t for t in f.magnitude_turns() if w_lo < t < w_hi]
+    if not turns:
+        return None
+    w_r = turns[-1]
+    w_a = turns[-2] if len(turns) > 1 else w_lo
+    lm = f.logmag(np.array([w_a, w_r]))
+    if not lm[1] > lm[0] or not f.rate_bounds(w_a, w_r)[1] < 0.0:
+        return None
+    if cx.count_levels(f.phase1(w_r), f.phase1(w_a)) < tol.RISING_MIN_CROSSINGS:
+        return None
+    return w_a, w_r
+
+
+def reduced_crossings(
+    f: Factors, budget: cx.Budget | None = None
+) -> tuple[list[float], float | None, float] | None:
+    """The crossings of a delay loop with its rising region reduced to one, or None.
+
+    In :func:`rising_region` ``[w_a, w_r]`` every crossing is clockwise (the phase
+    falls) and, ``|L0|`` rising, its gain is smaller than that of every crossing before
+    it: the last crossing there has the smallest gain ``g_r`` and the others lie above
+    it. They can only subtract from the winding number, so the stable intervals found
+    without them are exact below ``g_r``, and above ``g_r`` wherever the winding
+    number is already negative. The caller must check that no stable interval found
+    extends above ``g_r`` (else search the region in full).
+
+    Returns
+    -------
+    (freqs, checked, g_r) or None
+        None when the loop has no such region (or no crossing in it).
+    """
+    smin, _ = _scale_range(f)
+    w_lo = tol.LOW_GRID_FACTOR * smin
+    w_mid, w_star = _delay_bounds(f)
+    region = rising_region(f, w_lo, w_mid)
+    if region is None:
+        return None
+    w_a, w_r = region
+    level = (2 * math.ceil((f.phase1(w_r) / math.pi - 1.0) / 2.0) + 1) * math.pi
+    kept = cx.bracketed_root(f, w_a, w_r, level) if f.phase1(w_a) >= level else None
+    if kept is None:
+        return None
+    freqs = cx.low_tail_crossings(f, w_lo, budget)
+    if w_a > w_lo:
+        freqs += cx.bracketed_crossings(f, w_lo, w_a, budget)
+    freqs += [kept, *cx.bracketed_crossings(f, w_r, w_mid, budget)]
+    tail, checked = delay_tail(f, w_mid, w_star, freqs, budget)
+    g_r = 1.0 / float(crossing_magnitudes(f, np.array([kept]))[0])
+    return freqs + tail, checked, g_r
 
 
 def crossing_events(
