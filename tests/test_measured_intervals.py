@@ -230,3 +230,34 @@ def test_printed_digits_follow_the_width() -> None:
     assert format_interval(4.6171, 4.6164, 4.6178, "kg") == "4.617 kg (4.616 to 4.618)"
     assert format_interval(4.78, 4.08, 5.41, "kg") == "4.8 kg (4.1 to 5.4)"
     assert format_interval(1.0, 0.5, math.inf) == "1 (0.5 to unbounded)"
+
+
+@pytest.mark.parametrize("outside", ["end", "trend"])
+@pytest.mark.parametrize("side", ["below", "above"])
+def test_side_bounds_against_brute_force(outside: str, side: str) -> None:
+    # two blocks measured over different ranges: between the common edge and a block's
+    # own edge its data count, beyond it its assumed bound
+    from vibstab.rig.measured_bounds import block_side_bound
+    from vibstab.rig.measured_limits import split_chain
+
+    lp = _block(g.lowpass2(1000.0, 0.7), 20, 0.0, 0.0, 0)
+    dl = _block(g.delay(2e-4), 20, 0.0, 0.0, 0, lo=0.1, hi=1e4)
+    loop = vs.Loop(P, "acceleration", (HighPass.from_corner_hz(1.0, FN), lp, dl))
+    lim = measured_limits(loop, outside=outside)
+    analytic, measured = split_chain(loop)
+    f = _analytic_factors(vs.Loop(P, "acceleration", analytic))
+    lo, hi = lim.frequency_range
+    w = np.geomspace(hi, 1e9, 100001) if side == "above" else np.geomspace(1e-9, lo, 100001)
+    env = np.ones_like(w)
+    for m in measured:
+        edge = m.omega_max if side == "above" else m.omega_min
+        known = (w <= edge) if side == "above" else (w >= edge)
+        bound = block_side_bound(m, side, outside, False)
+        assert bound is not None
+        value, slope, _ = bound
+        env *= np.where(known, np.exp(np.interp(np.log(w), m._log_w, m._log_mag)),
+                        value * (w / edge) ** slope)
+    brute = float(np.max(np.exp(f.logmag(w)) * env))
+    got = lim.bound_above if side == "above" else lim.bound_below
+    assert got >= brute * (1 - 1e-9)
+    assert got <= 5 * brute

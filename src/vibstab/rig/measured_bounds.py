@@ -154,9 +154,11 @@ def side_bounds(measured: Sequence[Measured], lo: float, hi: float, outside: str
                 texts.append(f"no bound stated for {m.name} {side} its range (strict)")
                 continue
             v, s, words = b
+            edge_w = lo if side == "below" else hi
             beyond = m._log_mag[m.Omega < lo] if side == "below" else m._log_mag[m.Omega > hi]
-            if beyond.size:
-                v = max(v, float(np.exp(beyond.max())) * _noise_factor(m))
+            # its data beyond the common edge, and its interpolated value at the edge
+            at_edge = float(m.logmag(np.array([edge_w]))[0])
+            v = max(v, float(np.exp(max([at_edge, *beyond.tolist()]))) * _noise_factor(m))
             ratio = ref / e
             value *= v * max(1.0, ratio**s)
             slope += s
