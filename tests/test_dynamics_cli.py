@@ -72,3 +72,16 @@ def test_bad_input_one_line_exit_2(capsys, argv, flag):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and flag in err and "Traceback" not in err
+
+
+def test_limit_gain_reports_the_damping(capsys):
+    # ideal velocity feedback: the damping ratio is zeta + g, beside the margins
+    assert main(["limit", "--feedback", "velocity", "--zeta", "0.05", "--gain", "0.2",
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["damping"]["damping_ratio"] == pytest.approx(0.25, rel=1e-12)
+    assert d["damping"]["open_loop_damping_ratio"] == 0.05
+    assert d["margins"]["gain"] == 0.2
+    assert main(["limit", *RIG, "--gain-si", "50"]) == 0
+    out = capsys.readouterr().out
+    assert "closed-loop damping" in out and " s)" in out
