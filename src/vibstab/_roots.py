@@ -76,7 +76,7 @@ def bracket_near(g: Callable[[float], float], w: float) -> tuple[float, float] |
 
 def brent(g: Callable[[float], float], a: float, b: float) -> float:
     """The root of ``g`` on the bracket ``[a, b]`` to full precision (Brent's method)."""
-    from scipy.optimize import brentq  # at call time: importing scipy.optimize is slow
+    from ._brent import brentq  # SciPy's brentq ported: no scipy.optimize import
 
     return float(brentq(g, a, b, xtol=1e-300, rtol=tol.BRENT_RTOL, maxiter=tol.BRENT_MAXITER))
 

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 from typing import Literal, TypeAlias
 
 import numpy as np
-from scipy import linalg, signal
 
 from . import _validate as v
 from ._results import DictResult
@@ -322,6 +321,8 @@ def _h2_squared(num: FloatArray, den: FloatArray) -> float | None:
     poles = np.roots(den)
     if np.any(poles.real >= 0.0):
         return None
+    from scipy import linalg, signal
+
     a, b, c, _ = signal.tf2ss(num, den)
     _, scale = linalg.matrix_balance(a, permute=False, separate=True)
     s = np.asarray(scale[0] if isinstance(scale, tuple) else scale, dtype=float)

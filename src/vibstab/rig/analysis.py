@@ -16,7 +16,6 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Literal, TypeAlias
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 from .._results import SKIP, DictResult
 from .._types import QUANTITIES, SI_UNITS, FloatArray, Quantity
@@ -208,6 +207,8 @@ def default_band_hz(rig: Rig, limits: StabilityLimits | MeasuredLimits) -> tuple
 
 def _mean_square_measured(loop: Loop, gain: float, band: tuple[float, float]) -> float:
     """``int |T|^2 dOmega / int |G|^2 dOmega`` by the trapezoid rule on a dense log grid."""
+    from scipy.integrate import trapezoid
+
     W = _grid(loop, band)
     t = np.abs(loop.closed_loop_mobility(W, gain)) ** 2
     g = np.abs(loop.plant.mobility(W)) ** 2

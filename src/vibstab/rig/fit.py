@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .._types import ArrayLike, ComplexArray, FloatArray
 from ..errors import ParameterError
@@ -426,6 +425,8 @@ def _bounds(prob: _Problem) -> tuple[FloatArray, FloatArray]:
 
 def _solve(prob: _Problem) -> tuple[Any, int]:
     """Least squares from each start; the lowest residual wins. Returns (result, starts)."""
+    from scipy.optimize import least_squares
+
     lo, hi = _bounds(prob)
     x0 = np.array([1.0, *_initial(prob.parts, prob.f, prob.h)])
     starts = [x0]

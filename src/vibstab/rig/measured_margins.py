@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
+from .._brent import brentq
 from .._results import SKIP, DictResult
 from .._types import FloatArray
 from ..loop import Loop
