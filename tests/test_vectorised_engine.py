@@ -191,7 +191,7 @@ def test_bad_closed_form_estimate_is_recovered(monkeypatch):
     zeta, alphas, betas, _ = _sample(np.random.default_rng(11), s, 5)
     good = stability_map(s, zeta, alphas, betas)
     monkeypatch.setattr(engine, "rational_roots",
-                        lambda s, p: [np.full(p.zeta.size, 1e3)] * len(s.levels_rational()))
+                        lambda s, p, c=None: [np.full(p.zeta.size, 1e3)] * len(s.levels_rational()))
     again = stability_map(s, zeta, alphas, betas)
     assert again.n_fallback == 0
     np.testing.assert_allclose(again.max_gain, good.max_gain, rtol=1e-12)

@@ -66,14 +66,18 @@ def u_polynomial(s: ChainStructure, p: Params) -> list[FloatArray]:
     return [e[i] if k % 2 == 0 else -e[i] for k, i in enumerate(range(start, len(e), 2))]
 
 
-def rational_roots(s: ChainStructure, p: Params) -> list[FloatArray] | None:
+def rational_roots(
+    s: ChainStructure, p: Params, c: list[FloatArray] | None = None
+) -> list[FloatArray] | None:
     """Initial crossing frequencies of a rational chain, one array per level.
 
     Returns the estimates of ``u = w^2`` in the order of
     :meth:`ChainStructure.levels_rational` (NaN where the closed form fails), or
-    None when the degree is above 3.
+    None when the degree is above 3. ``c``: the coefficients of
+    :func:`u_polynomial`, if already computed.
     """
-    c = u_polynomial(s, p)
+    if c is None:
+        c = u_polynomial(s, p)
     deg = len(c) - 1
     if deg == 0:
         return []
@@ -117,12 +121,14 @@ def certify_roots(
     nc = len(c)
     err = 2.0 * (2 * nc + n_ops + 4) * _EPS
 
+    ca = [np.abs(ck) for ck in c]
+
     def sign(x: FloatArray) -> FloatArray:
         p = c[-1]
-        sa = np.abs(c[-1])
-        for ck in reversed(c[:-1]):
+        sa = ca[-1]
+        for ck, ak in zip(reversed(c[:-1]), reversed(ca[:-1]), strict=True):
             p = p * x + ck
-            sa = sa * x + np.abs(ck)
+            sa = sa * x + ak
         return np.where(np.abs(p) <= err * sa, 0.0, np.sign(p))
 
     u = np.array(u, dtype=float)

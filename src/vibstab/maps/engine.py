@@ -380,10 +380,10 @@ def _rational_chunk(
     best = np.full(n, -np.inf)
     crit = np.full(n, np.nan)
     bad = np.zeros(n, dtype=bool)
-    est = rational_roots(s, p)
+    coeffs = u_polynomial(s, p)
+    est = rational_roots(s, p, coeffs)
     roots: dict[int, tuple[FloatArray, np.ndarray]] = {}
     if est is not None:  # certified on the polynomial, as in the compiled kernel
-        coeffs = u_polynomial(s, p)
         for i, q in enumerate(levels):
             if q in odd:
                 roots[i] = certify_roots(coeffs, est[i], i, 3 + s.highpass + s.lowpass)
