@@ -230,3 +230,20 @@ def test_rising_region_reduction_agrees_with_the_full_search() -> None:
             assert a == pytest.approx(c, rel=1e-12)
             assert (b is None and d is None) or b == pytest.approx(d, rel=1e-12)
     assert applied >= 10
+
+
+def test_encirclements_count_the_crossings_a_reduced_region_does_not_list() -> None:
+    from vibstab.limits import reduced_crossings
+
+    loop = vs.make_loop("velocity", 0.05, highpass=1, alpha=10.0, lowpass=[20.0], delay=50.0)
+    f = loop_factors(loop)
+    red = reduced_crossings(f)
+    assert red is not None
+    g_r = red[2]
+    lim = vs.stability_limits(loop)
+    freqs, _ = find_crossings(f, "bracketing", cx.Budget())
+    full, _, _ = crossing_events(f, freqs)
+    assert len(full) > 10 * len(lim.crossings)  # the region held many more crossings
+    for g in (0.5 * g_r, 1.5 * g_r, 3.0 * g_r, 10.0 * g_r):
+        expected = -sum(2 * c.direction for c in full if c.gain < g)
+        assert lim.encirclements(g) == expected

@@ -211,13 +211,18 @@ class StabilityLimits(SIResult, DictResult):
         """
         if f.tau == 0.0:
             return self.crossings
-        last = max((c.frequency for c in self.crossings), default=0.0)
+        listed = np.sort([c.frequency for c in self.crossings])
+        last = float(listed[-1]) if listed.size else 0.0
+        found: list[float] = []
+        region = reducible_region(f)
+        if region is not None:
+            # the clockwise crossings a reduced region does not list (found again here)
+            found += cx.bracketed_crossings(f, *region)
         w_g = max(f.magnitude_crossings(1.0 / gain), default=0.0)
-        if w_g <= last:
-            return self.crossings
-        found = [w for w in cx.bracketed_crossings(f, last, w_g)
-                 if w > last * (1.0 + 1e-9)]
-        more, _, _ = crossing_events(f, found)
+        if w_g > last:
+            found += cx.bracketed_crossings(f, last, w_g)
+        new = [w for w in found if not _near(listed, w)]
+        more, _, _ = crossing_events(f, new)
         return self.crossings + tuple(more)
 
     def _json_extra(self) -> Iterable[tuple[str, Any, str | None]]:
@@ -285,6 +290,12 @@ def analytic_factors(loop: Loop) -> Factors:
     z, p, k = loop.zpk()
     zeta = loop.plant.zeta
     return Factors(zeros=z, poles=p, k=k, tau=loop.tau, plant_zeta=zeta if zeta < 1.0 else None)
+
+
+def _near(sorted_w: FloatArray, w: float) -> bool:
+    """Whether ``w`` is within 1e-9 relative of a frequency of ``sorted_w``."""
+    i = int(np.searchsorted(sorted_w, w))
+    return any(abs(sorted_w[j] - w) <= 1e-9 * w for j in (i - 1, i) if 0 <= j < sorted_w.size)
 
 
 def _direction(f: Factors, w: float) -> int:
@@ -501,6 +512,14 @@ def rising_region(f: Factors, w_lo: float, w_hi: float) -> tuple[float, float] |
     return w_a, w_r
 
 
+def reducible_region(f: Factors) -> tuple[float, float] | None:
+    """The :func:`rising_region` that :func:`reduced_crossings` reduces (delay loops)."""
+    if f.tau <= 0.0:
+        return None
+    w_lo = tol.LOW_GRID_FACTOR * _scale_range(f)[0]
+    return rising_region(f, w_lo, _delay_bounds(f)[0])
+
+
 def reduced_crossings(
     f: Factors, budget: cx.Budget | None = None
 ) -> tuple[list[float], float | None, float] | None:
@@ -522,7 +541,7 @@ def reduced_crossings(
     smin, _ = _scale_range(f)
     w_lo = tol.LOW_GRID_FACTOR * smin
     w_mid, w_star = _delay_bounds(f)
-    region = rising_region(f, w_lo, w_mid)
+    region = reducible_region(f)
     if region is None:
         return None
     w_a, w_r = region
