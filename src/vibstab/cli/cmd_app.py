@@ -17,8 +17,9 @@ def register(sub: Any) -> None:
         help="interactive stability explorer in the browser (needs the [app] extra)",
         description=(
             "Serve a local web page that builds a loop, moves the gain and shows the "
-            "verdict, the exact limits, the margins, the Nyquist locus and the "
-            "closed-loop mobility, with the state in the URL (the flags of vibstab limit). "
+            "verdict, the exact limits, the margins, the Nyquist locus, the closed-loop "
+            "mobility, poles and time response, with the state in the URL (the flags of "
+            "vibstab limit). "
             "Binds to the loopback interface unless --host says otherwise."
         ),
     )
