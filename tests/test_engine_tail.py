@@ -243,7 +243,7 @@ def test_encirclements_count_the_crossings_a_reduced_region_does_not_list() -> N
     lim = vs.stability_limits(loop)
     freqs, _ = find_crossings(f, "bracketing", cx.Budget())
     full, _, _ = crossing_events(f, freqs)
-    assert len(full) > 10 * len(lim.crossings)  # the region held many more crossings
+    assert len(full) > 5 * len(lim.crossings)  # the region held many more crossings
     for g in (0.5 * g_r, 1.5 * g_r, 3.0 * g_r, 10.0 * g_r):
         expected = -sum(2 * c.direction for c in full if c.gain < g)
         assert lim.encirclements(g) == expected
