@@ -115,3 +115,24 @@ def test_settling_time_against_the_simulated_envelope():
     peaks = peaks[half[peaks]]
     sigma = -np.polyfit(t[peaks], np.log(x[peaks]), 1)[0]
     assert math.log(50) / sigma / (2 * math.pi) == pytest.approx(m.settling_time, rel=0.01)
+
+
+def test_rig_analysis_states_the_damping_at_the_recommended_gain(tmp_path):
+    from importlib.resources import files
+
+    from vibstab.rig.analysis import analyse, to_text
+    from vibstab.rig.rigfile import load_rig
+
+    text = (files("vibstab") / "data" / "section5_rig.toml").read_text()
+    measured = analyse(load_rig(None))
+    assert measured.damping_ratio is None and "needs a model" in to_text(measured)
+    model = tmp_path / "rig.toml"
+    model.write_text(text.replace('type = "measured"', 'type = "lowpass"')
+                     .replace('file = "power_amp.csv"', "corner_hz = 3000.0"))
+    a = analyse(load_rig(str(model)))
+    poles = vs.closed_loop_poles(a.loop, a.recommended_gain).poles
+    zetas = [-p.real / abs(p) for p in poles]
+    assert min(abs(z - a.damping_ratio) for z in zetas) < 1e-9
+    assert a.mode_frequency_hz > 0 and a.settling_time_s > 0
+    assert f"closed-loop damping {a.damping_ratio:.4g}" in to_text(a)
+    assert a.to_dict()["damping_ratio"] == a.damping_ratio

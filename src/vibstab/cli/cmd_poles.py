@@ -69,8 +69,11 @@ def damping_text(mode: PlantMode, loop: Loop) -> str:
         ts = f"{mode.settling_time:.4g} periods"
         if loop.plant.is_physical:
             ts += f" ({mode.settling_time / loop.plant.natural_frequency_hz:.4g} s)"
-    return (f"  closed-loop damping {mode.damping_ratio:.4g} (plant mode; open loop "
-            f"{loop.plant.zeta:.4g}), 2 % settling in {ts}")
+    where = f"Omega {mode.frequency:.4g}"
+    if loop.plant.is_physical:
+        where = f"{mode.frequency * loop.plant.natural_frequency_hz:.4g} Hz"
+    return (f"  closed-loop damping {mode.damping_ratio:.4g} (the plant mode, now at {where}; "
+            f"open loop {loop.plant.zeta:.4g}), 2 % settling in {ts}")
 
 
 def register(sub: Any) -> None:

@@ -122,6 +122,9 @@ class RigAnalysis(DictResult):
     recommended_gain_si: float | None
     achieved_gain_margin_db: float | None
     phase_margin_deg: float | None
+    damping_ratio: float | None
+    mode_frequency_hz: float | None
+    settling_time_s: float | None
     attenuation: Attenuation | None = field(metadata={"json_name": "attenuation_db"})
     strategies: tuple[Strategy, ...]
     best_strategy: Strategy | None = field(metadata=SKIP)
@@ -410,6 +413,9 @@ def analyse(
     g_rec = _recommended(lim, gm)
     gm_got: float | None = None
     pm: float | None = None
+    zeta_cl: float | None = None
+    f_mode: float | None = None
+    settle: float | None = None
     att: Attenuation | None = None
     if g_rec is not None:
         if isinstance(lim, MeasuredLimits):
@@ -421,6 +427,12 @@ def analyse(
         else:
             m = margins(loop, g_rec, lim)
             gm_got, pm = m.gain_margin_db, m.phase_margin_deg
+            from ..dynamics import plant_mode  # what the gain buys in damping (issue 9)
+
+            mode = plant_mode(loop, g_rec)
+            zeta_cl = mode.damping_ratio
+            f_mode = mode.frequency * loop.plant.natural_frequency_hz
+            settle = _fin(mode.settling_time / loop.plant.natural_frequency_hz)
         att = attenuation(loop, g_rec, band)
     strategies = _strategies(rig, gm, band, opts)
     ranked = [s for s in strategies
@@ -438,7 +450,8 @@ def analyse(
         critical_frequency_hz=_fin(lim.critical_frequency_hz), gain_margin_db=gm,
         recommended_gain=g_rec,
         recommended_gain_si=None if g_rec is None else loop.gain_to_si(g_rec),
-        achieved_gain_margin_db=_fin(gm_got), phase_margin_deg=pm, attenuation=att,
+        achieved_gain_margin_db=_fin(gm_got), phase_margin_deg=pm, damping_ratio=zeta_cl,
+        mode_frequency_hz=f_mode, settling_time_s=settle, attenuation=att,
         strategies=strategies, best_strategy=best, corner_changes=changes,
         best_change=best_change,
     )
@@ -492,6 +505,14 @@ def to_text(a: RigAnalysis) -> str:
                     f"{a.gain_margin_db:g} dB gain margin"
                     + (f" (phase margin {a.phase_margin_deg:.1f} deg)"
                        if a.phase_margin_deg is not None else ""))
+        if a.damping_ratio is not None:
+            rows.append(f"  closed-loop damping {a.damping_ratio:.4g} (the plant mode, now at "
+                        f"{_f(a.mode_frequency_hz, '.4g', 'Hz')}; open loop "
+                        f"{a.loop.plant.zeta:.4g}), 2 % settling in "
+                        f"{_f(a.settling_time_s, '.4g', 's')}")
+        elif not a.loop.is_analytic:
+            rows.append("  closed-loop damping needs a model of the measured block(s) "
+                        "(fit one with vibstab fit)")
     if a.attenuation is not None:
         at = a.attenuation
         rows.append(f"what it buys          resonance peak {-at.resonance_peak_db:+.2f} dB, "
