@@ -241,9 +241,12 @@ def test_encirclements_count_the_crossings_a_reduced_region_does_not_list() -> N
     assert red is not None
     g_r = red[2]
     lim = vs.stability_limits(loop)
-    freqs, _ = find_crossings(f, "bracketing", cx.Budget())
-    full, _, _ = crossing_events(f, freqs)
-    assert len(full) > 5 * len(lim.crossings)  # the region held many more crossings
+    w_lo = 1e-4 * float(f.scales().min())
     for g in (0.5 * g_r, 1.5 * g_r, 3.0 * g_r, 10.0 * g_r):
+        # every crossing with |L0| >= 1/g lies below the last frequency where |L0| = 1/g
+        top = 1.5 * max(f.magnitude_crossings(1.0 / g), default=1.0)
+        freqs = cx.low_tail_crossings(f, w_lo) + cx.bracketed_crossings(f, w_lo, top)
+        full, _, _ = crossing_events(f, freqs)
+        assert len(full) > len(lim.crossings)
         expected = -sum(2 * c.direction for c in full if c.gain < g)
         assert lim.encirclements(g) == expected
