@@ -216,10 +216,11 @@ def sensitivity(
     ----------
     power_amp_corners : tuple of float or None
         Power-amplifier high-pass corners in Hz (None: no high-pass); by default
-        :data:`POWER_AMP_CORNERS_HZ`.
+        ``POWER_AMP_CORNERS_HZ``, none and 0.1 to 2 Hz.
     integrator_choices : tuple of float or None
         Leaky-integrator corners in Hz (None: the charge amplifier's cut-off, the
-        canonical choice); by default :data:`INTEGRATOR_CHOICES`.
+        canonical choice); by default ``INTEGRATOR_CHOICES``, the cut-off, 0.1 Hz
+        and 1 Hz.
 
     Returns
     -------
