@@ -189,3 +189,11 @@ def test_bad_input():
     with pytest.raises(ParameterError) as exc:
         vs.simulate(loop, 1.0, duration=-1.0)
     assert exc.value.name == "duration"
+
+
+def test_work_bound_instead_of_a_hang():
+    # a huge gain puts fast unstable modes in view: the run would take hours
+    loop = vs.make_loop("velocity", 0.05, delay=0.01)
+    with pytest.raises(ParameterError) as exc:
+        vs.simulate(loop, 1e15)
+    assert exc.value.name == "duration" and "too much work" in str(exc.value)

@@ -96,7 +96,8 @@ def run(args: argparse.Namespace) -> int:
         sim = simulate(loop, gain, **kw)
     except ParameterError as exc:
         if exc.name in ("duration", "duration_s"):
-            raise ParameterError("--duration", args.duration, exc.allowed, exc.reason) from None
+            given = args.duration if args.duration is not None else exc.value
+            raise ParameterError("--duration", given, exc.allowed, exc.reason) from None
         raise
     if args.out is not None:
         _write(sim, args.out)

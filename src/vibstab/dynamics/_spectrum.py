@@ -17,7 +17,7 @@ from ..errors import ModelError
 from ..loop import Loop
 from ._realise import CharFunction, Realisation, realise
 
-MAX_NODES = 800
+MAX_NODES = 400
 """The largest Chebyshev collocation grid (nodes on ``[-h, 0]``)."""
 
 
@@ -90,19 +90,21 @@ def unstable_reach(loop: Loop, gain: float) -> float:
     return float(w[-1]) if w else 0.0
 
 
-def nodes_for(r: Realisation, loop: Loop, gain: float) -> int:
+def nodes_for(r: Realisation, loop: Loop, gain: float | None) -> int:
     """Collocation nodes that resolve the roots with ``|p| h`` up to ``3 pi`` and beyond.
 
     The first roots brought by the delay have ``Im p`` near ``pi / h`` to ``3 pi / h``;
     the open-loop poles and zeros of moderate size, and every frequency where
-    ``|g L0| >= 1`` (where unstable roots can be), are resolved as well, up to
-    :data:`MAX_NODES`.
+    ``|g L0| >= 1`` (where unstable roots can be; not with ``gain=None``), are
+    resolved as well, up to :data:`MAX_NODES`.
     """
     z, p, _ = loop.zpk()
     sizes = np.abs(np.concatenate([z, p]))
     sizes = sizes[sizes * r.h < 40.0]
     reach = max(6.0 * math.pi, float(sizes.max() * r.h) if sizes.size else 0.0)
-    n = max(16, math.ceil(1.5 * reach) + 12, math.ceil(2.5 * r.h * unstable_reach(loop, gain)) + 16)
+    n = max(16, math.ceil(1.5 * reach) + 12)
+    if gain is not None:
+        n = max(n, math.ceil(2.5 * r.h * unstable_reach(loop, gain)) + 16)
     return int(min(MAX_NODES, n))
 
 
@@ -169,12 +171,20 @@ def neutral_abscissa(r: Realisation, gain: float) -> float | None:
     return math.log(gain * abs(r.D)) / r.h
 
 
-def roots(loop: Loop, gain: float) -> tuple[ComplexArray, str, float | None]:
-    """All computed roots (both members of each pair), the method and the radius."""
+def roots(loop: Loop, gain: float, *, complete: bool = True) -> tuple[
+    ComplexArray, str, float | None
+]:
+    """All computed roots (both members of each pair), the method and the radius.
+
+    With a delay and ``complete=False`` the grid resolves the roots of moderate size
+    only (``|p| h`` up to ``3 pi`` and the open-loop poles and zeros), not every
+    unstable root at large gains: enough to follow one mode.
+    """
     r = realise(loop)
     if r.h == 0.0:
         return rational_roots(loop, gain, r), "eigenvalues", None
-    p, radius, _ = delay_roots(loop, gain, r)
+    nodes = None if complete else nodes_for(r, loop, None)
+    p, radius, _ = delay_roots(loop, gain, r, nodes)
     return p, "pseudospectral collocation + Newton", radius
 
 

@@ -173,7 +173,7 @@ def _track(loop: Loop, g0: float, pair0: ComplexArray, g1: float,
     gains = g0 * (g1 / g0) ** (np.arange(1, steps + 1) / steps)
     pair, prev_g = pair0, g0
     for g in gains:
-        new, clarity = _match(sp.roots(loop, float(g))[0], pair)
+        new, clarity = _match(sp.roots(loop, float(g), complete=False)[0], pair)
         if clarity < 3.0 and depth < 6:
             new = _track(loop, prev_g, pair, float(g), depth + 1)
         prev_g, pair = float(g), new
@@ -183,7 +183,7 @@ def _track(loop: Loop, g0: float, pair0: ComplexArray, g1: float,
 def _start(loop: Loop, gain: float) -> tuple[float, ComplexArray]:
     """A small gain and the plant pair there, continued from the open-loop poles."""
     g0 = gain * 1e-4
-    roots = sp.roots(loop, g0)[0]
+    roots = sp.roots(loop, g0, complete=False)[0]
     pair, _ = _match(roots, loop.plant.poles())
     return g0, pair
 

@@ -24,7 +24,23 @@ INPUT_KINDS: tuple[InputKind, ...] = ("impulse", "step", "initial", "noise")
 MAX_SAMPLES = 10_000_000
 """The most output samples (and the most ten-fold that many integration steps)."""
 
-_SI_INPUT_UNIT = {"impulse": "N s", "step": "N", "initial": "m", "noise": "N"}
+MAX_WORK = 6e9
+"""Work bound of one simulation, in :func:`work_units` (about a minute on one core)."""
+
+
+def work_units(steps: int, size: int) -> float:
+    """Estimated work of ``steps`` steps of a ``size``-state map (about 1e-8 s each).
+
+    Mirrors the executor's choice (:func:`vibstab.dynamics._stepper.run`): in chunks
+    of precomputed powers (about ``8 size + size^2 / 64`` per step, plus the set-up)
+    for long runs of maps up to 2,000 states, else step by step (Python's overhead
+    and a sparse product).
+    """
+    if size <= 2000 and steps > 20 * size:
+        return steps * (8.0 * size + size * size / 64.0) + 262.0 * size**2
+    return steps * (400.0 + 10.0 * size)
+
+
 
 
 @dataclass(frozen=True, eq=False)
@@ -253,6 +269,13 @@ def simulate(
             "duration", periods, f"a length that needs at most {MAX_SAMPLES:.0e} samples",
             f"it needs {count:.3g} samples of {dt * stride:.3g} periods"
             + (f" and {steps:.3g} steps of the delay equation" if steps > count else ""),
+        )
+    size = r.order + 5 * m
+    if work_units(steps, size) > MAX_WORK:
+        raise ParameterError(
+            "duration", periods, "a shorter run (or fewer samples_per_period)",
+            f"{steps:.3g} steps of a {size}-state delay map (the delay, {tau:g} periods, "
+            f"is {m} steps of {dt:.3g}) is too much work",
         )
     dtn = 2.0 * math.pi * dt  # in t'
     sm = rational_map(r, g, dtn) if m == 0 else delay_map(r, g, m)
