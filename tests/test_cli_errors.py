@@ -13,3 +13,14 @@ def test_unwritable_map_output_is_one_line(tmp_path, capsys):
     assert status == 2
     assert err[-1].startswith("vibstab map: error:")
     assert "Traceback" not in "\n".join(err)
+
+
+def test_library_parameter_names_become_the_flags_typed(capsys):
+    """gh-issue-8: the library names ``model``; the CLI reports ``--model``."""
+    from vibstab.cli import main
+    from vibstab.rig import data_dir
+
+    assert main(["fit", str(data_dir() / "power_amp.csv"), "--model", "notch"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("vibstab fit: error: --model must be"), err

@@ -31,7 +31,7 @@ from collections.abc import Sequence
 from functools import cache
 from typing import NoReturn
 
-from ..errors import VibstabError
+from ..errors import ParameterError, VibstabError
 
 EXIT_USAGE = 2
 
@@ -207,6 +207,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         _quiet_stdout()
         return 0
     except VibstabError as exc:
+        if type(exc) is ParameterError:  # subclasses word their own message
+            exc = as_flag(parser, args.command, exc)
         print(f"{prefix} {_one_line(str(exc))}", file=sys.stderr)
         return EXIT_USAGE
     except OSError as exc:  # a file or folder named on the command line
@@ -219,6 +221,44 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{prefix} vibstab {args.command} {message}", file=sys.stderr)
         return EXIT_USAGE
     return status
+
+
+def as_flag(
+    parser: argparse.ArgumentParser, command: str, exc: ParameterError
+) -> ParameterError:
+    """``exc`` renamed after the command-line flag of its parameter, where it has one.
+
+    The library names parameters as the Python API spells them (``gain_margin_db``);
+    the command line speaks of its flags (``--gain-margin-db``). A name that is already
+    a flag, or that no flag of ``command`` sets, is kept as it is.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The top-level parser, as :func:`build_parser` makes it.
+    command : str
+        The subcommand that raised.
+    exc : vibstab.errors.ParameterError
+        The error raised by the library.
+
+    Returns
+    -------
+    vibstab.errors.ParameterError
+        The same error, its name replaced by the flag when one sets that parameter.
+    """
+    if exc.name.startswith("-"):
+        return exc
+    sub = next(
+        (a for a in parser._actions if isinstance(a, argparse._SubParsersAction)), None
+    )
+    command_parser = sub.choices.get(command) if sub is not None else None
+    if command_parser is None:
+        return exc
+    for action in command_parser._actions:
+        if action.dest == exc.name and action.option_strings:
+            flag = max(action.option_strings, key=len)
+            return ParameterError(flag, exc.value, exc.allowed, exc.reason)
+    return exc
 
 
 def _one_line(text: str) -> str:

@@ -392,14 +392,14 @@ def analyse(
     gm = gain_margin_db if gain_margin_db is not None else rig.gain_margin_db
     gm = DEFAULT_GAIN_MARGIN_DB if gm is None else float(gm)
     if not (math.isfinite(gm) and gm >= 0.0):
-        raise ParameterError("--gain-margin-db", gain_margin_db, "a finite number >= 0")
+        raise ParameterError("gain_margin_db", gain_margin_db, "a finite number >= 0")
     loop = rig.loop()
     opts: dict[str, Any] = {"outside": outside, "strict": strict}
     lim = loop_limits(loop, **opts)
     band = band_hz if band_hz is not None else rig.band_hz
     band = band if band is not None else default_band_hz(rig, lim)
     if not (0.0 < band[0] < band[1]):
-        raise ParameterError("--band-hz", band, "two frequencies 0 < low < high")
+        raise ParameterError("band_hz", band, "two frequencies 0 < low < high")
     if isinstance(lim, MeasuredLimits):
         a, b = (w * rig.natural_frequency_hz for w in lim.frequency_range)
         if band[0] < a * (1 - 1e-9) or band[1] > b * (1 + 1e-9):

@@ -66,10 +66,10 @@ def parse_model(model: str) -> tuple[str, ...]:
         elif name in COMPONENTS:
             parts.append(name)
         else:
-            raise ParameterError("--model", model, "components joined by '+', each one of "
+            raise ParameterError("model", model, "components joined by '+', each one of "
                                  + ", ".join([*COMPONENTS, *ALIASES]))
     if parts.count("delay") > 1:
-        raise ParameterError("--model", model, "at most one delay")
+        raise ParameterError("model", model, "at most one delay")
     return tuple(parts)
 
 
