@@ -84,4 +84,4 @@ def test_limit_gain_reports_the_damping(capsys):
     assert d["margins"]["gain"] == 0.2
     assert main(["limit", *RIG, "--gain-si", "50"]) == 0
     out = capsys.readouterr().out
-    assert "closed-loop damping" in out and " s)" in out
+    assert "closed-loop damping" in out and out.rstrip().endswith(" s")

@@ -51,6 +51,9 @@ def test_cli_prints_to_dict_byte_for_byte(args, capsys):
     if ns.gain is not None or ns.gain_si is not None:
         g = float(ns.gain) if ns.gain is not None else loop.gain_from_si(float(ns.gain_si))
         d["margins"] = vs.margins(loop, g, lim).to_dict()
+        from vibstab.cli.cmd_poles import damping_dict
+
+        d["damping"] = damping_dict(vs.plant_mode(loop, g), loop)  # issue 9
     assert json.dumps(d, indent=2) + "\n" == out
     assert json.loads(json.dumps(d, allow_nan=False)) == json.loads(out)
 

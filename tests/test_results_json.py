@@ -110,6 +110,9 @@ def ref_analysis(a):
         "recommended_gain_si": a.recommended_gain_si,
         "achieved_gain_margin_db": a.achieved_gain_margin_db,
         "phase_margin_deg": a.phase_margin_deg,
+        "damping_ratio": a.damping_ratio,  # issue 9: the plant mode at the recommended gain
+        "mode_frequency_hz": a.mode_frequency_hz,
+        "settling_time_s": a.settling_time_s,
         "attenuation_db": _att(a.attenuation),
         "stable_gain_intervals_si": [
             [a.loop.gain_to_si(lo), None if hi is None or not math.isfinite(hi)
@@ -184,6 +187,8 @@ def test_limits_and_margins_json_unchanged(loop):
 
 
 def test_cli_limit_json_is_to_dict(capsys):
+    from vibstab.cli.cmd_poles import damping_dict
+
     args = ["--feedback", "velocity", "--zeta", "0.05", "--highpass", "2", "--alpha", "10",
             "--gain", "1"]
     assert main(["limit", *args, "--json"]) == 0
@@ -191,6 +196,7 @@ def test_cli_limit_json_is_to_dict(capsys):
     lim = vs.stability_limits(loop)
     ref = ref_limits(lim, loop)
     ref["margins"] = ref_margins(vs.margins(loop, 1.0, lim))
+    ref["damping"] = damping_dict(vs.plant_mode(loop, 1.0), loop)  # issue 9
     assert capsys.readouterr().out == json.dumps(ref, indent=2) + "\n"
 
 

@@ -217,22 +217,20 @@ def run(args: argparse.Namespace) -> int:
     loop = loop_from_args(args)
     lim = stability_limits(loop)
     marg = _margins_from_args(args, loop, lim)
-    mode = None
-    if marg is not None:  # what the gain buys: the plant mode's damping (issue 9)
-        from ..dynamics import plant_mode
+    from .cmd_poles import damping_dict, damping_text, plant_mode_or_reason
 
-        mode = plant_mode(loop, marg.gain)
-    from .cmd_poles import damping_dict, damping_text
-
+    # what the gain buys: the plant mode's damping (issue 9)
+    mode, why = plant_mode_or_reason(loop, marg.gain) if marg is not None else (None, "")
     if args.json:
         out = lim.to_dict()
-        if marg is not None and mode is not None:
+        if marg is not None:
             out["margins"] = marg.to_dict()
-            out["damping"] = damping_dict(mode, loop)
+            out["damping"] = None if mode is None else damping_dict(mode, loop)
         print(json.dumps(out, indent=2))
     else:
         print(to_text(lim, loop))
-        if marg is not None and mode is not None:
+        if marg is not None:
             print(margins_text(marg, loop))
-            print(damping_text(mode, loop))
+            print(damping_text(mode, loop) if mode is not None
+                  else f"  closed-loop damping not assessed: {why}")
     return 0

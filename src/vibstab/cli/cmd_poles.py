@@ -46,6 +46,17 @@ def gain_from_args(args: argparse.Namespace, loop: Loop, lim: StabilityLimits) -
     return f * lim.max_gain
 
 
+def plant_mode_or_reason(loop: Loop, gain: float) -> tuple[PlantMode | None, str]:
+    """The plant mode at ``gain``, or None and why it could not be followed."""
+    from ..dynamics import plant_mode
+    from ..errors import VibstabError
+
+    try:
+        return plant_mode(loop, gain), ""
+    except VibstabError as exc:
+        return None, str(exc)
+
+
 def damping_dict(mode: PlantMode, loop: Loop) -> dict[str, Any]:
     """The ``damping`` object beside the margins: the plant mode at one gain.
 
@@ -68,7 +79,7 @@ def damping_text(mode: PlantMode, loop: Loop) -> str:
     if math.isfinite(mode.settling_time):
         ts = f"{mode.settling_time:.4g} periods"
         if loop.plant.is_physical:
-            ts += f" ({mode.settling_time / loop.plant.natural_frequency_hz:.4g} s)"
+            ts += f", {mode.settling_time / loop.plant.natural_frequency_hz:.4g} s"
     where = f"Omega {mode.frequency:.4g}"
     if loop.plant.is_physical:
         where = f"{mode.frequency * loop.plant.natural_frequency_hz:.4g} Hz"

@@ -100,9 +100,9 @@ def nodes_for(r: Realisation, loop: Loop, gain: float | None) -> int:
     """
     z, p, _ = loop.zpk()
     sizes = np.abs(np.concatenate([z, p]))
-    sizes = sizes[sizes * r.h < 40.0]
-    reach = max(6.0 * math.pi, float(sizes.max() * r.h) if sizes.size else 0.0)
-    n = max(16, math.ceil(1.5 * reach) + 12)
+    sizes = sizes[(sizes * r.h < 40.0) | (sizes <= 20.0)]  # the plant's poles always
+    n = max(16, math.ceil(1.5 * 6.0 * math.pi) + 12,
+            math.ceil(2.2 * r.h * float(sizes.max())) + 16 if sizes.size else 0)
     if gain is not None:
         n = max(n, math.ceil(2.5 * r.h * unstable_reach(loop, gain)) + 16)
     return int(min(MAX_NODES, n))
@@ -133,7 +133,8 @@ def delay_roots(
     """Closed-loop poles of a loop with a delay: ``(roots, trusted radius, nodes)``.
 
     Every returned root is a Newton-converged root of the exact characteristic
-    function. The roots with ``|p| <= radius`` are resolved by the collocation grid.
+    function. The roots with ``|p| <= radius`` are resolved by the collocation grid
+    (a few beyond it may be returned too).
     """
     import scipy.linalg
 
@@ -148,7 +149,7 @@ def delay_roots(
     ev = ev[np.abs(ev) <= 1.5 * radius]
     F = CharFunction.of(loop, gain)
     p, ok = F.newton(ev)
-    p = p[ok & (np.abs(p) <= radius)]
+    p = p[ok]
     return dedupe(p), radius, n
 
 

@@ -10,10 +10,11 @@ import numpy as np
 
 from .. import _validate as v
 from .._types import ArrayLike, ComplexArray, FloatArray
-from ..errors import ParameterError
+from ..errors import ModelError, ParameterError
 from ..limits import StabilityLimits, stability_limits
 from ..loop import Loop
 from . import _spectrum as sp
+from ._realise import CharFunction
 from .locus import gain_array
 
 if TYPE_CHECKING:
@@ -183,7 +184,25 @@ def _track(loop: Loop, g0: float, pair0: ComplexArray, g1: float,
 def _start(loop: Loop, gain: float) -> tuple[float, ComplexArray]:
     """A small gain and the plant pair there, continued from the open-loop poles."""
     g0 = gain * 1e-4
+    if loop.tau > 0.0:
+        # the delay term must be negligible at the plant's poles: with a long delay
+        # exp(-h p) is large there, and the roots at small gains are elsewhere
+        F = CharFunction.of(loop, 1.0)
+        pp = loop.plant.poles()[:1]
+        _, dP, E, _ = F.terms(pp)
+        shift = float(np.abs(E[0] / dP[0])) if dP[0] != 0 else math.inf
+        g0 = min(g0, 1e-6 / shift) if shift > 0 else g0
+        if not g0 >= gain * 1e-8:
+            raise ModelError(
+                "cannot follow the plant mode from the open loop: with this delay the "
+                "closed-loop roots are far from the plant's already at small gains"
+            )
     roots = sp.roots(loop, g0, complete=False)[0]
+    if roots.size < 2:
+        raise ModelError(
+            "cannot follow the plant mode: the delay is too long for the collocation "
+            f"grid of {sp.MAX_NODES} nodes"
+        )
     pair, _ = _match(roots, loop.plant.poles())
     return g0, pair
 

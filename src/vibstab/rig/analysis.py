@@ -428,11 +428,16 @@ def analyse(
             m = margins(loop, g_rec, lim)
             gm_got, pm = m.gain_margin_db, m.phase_margin_deg
             from ..dynamics import plant_mode  # what the gain buys in damping (issue 9)
+            from ..errors import VibstabError
 
-            mode = plant_mode(loop, g_rec)
-            zeta_cl = mode.damping_ratio
-            f_mode = mode.frequency * loop.plant.natural_frequency_hz
-            settle = _fin(mode.settling_time / loop.plant.natural_frequency_hz)
+            try:
+                mode = plant_mode(loop, g_rec)
+            except VibstabError:  # the mode cannot be followed (a very long delay)
+                pass
+            else:
+                zeta_cl = mode.damping_ratio
+                f_mode = mode.frequency * loop.plant.natural_frequency_hz
+                settle = _fin(mode.settling_time / loop.plant.natural_frequency_hz)
         att = attenuation(loop, g_rec, band)
     strategies = _strategies(rig, gm, band, opts)
     ranked = [s for s in strategies
