@@ -151,20 +151,14 @@ class ClosedLoopPoles:
         return pole_map(self, ax=ax)
 
 
-def _endpoint_direction(loop: Loop, w: float) -> int:
-    """Direction (+1 counter-clockwise) of the locus where ``L0`` is real negative."""
-    im = float(loop.l0(np.array([w]))[0].imag)
-    return -1 if im > 0 else (1 if im < 0 else 0)
-
-
 def encirclement_count(lim: StabilityLimits, gain: float) -> tuple[float, float] | None:
     """Unstable closed-loop poles at ``gain`` from the engine's crossings.
 
     By the Nyquist criterion with a stable open loop, the number of closed-loop
-    poles with ``Re p > 0`` is ``Z = -N``, ``N`` the counter-clockwise winding
-    number of ``L0`` about ``-1/g``; passing a crossing of direction ``d`` at
-    ``0 < Omega < inf`` changes ``N`` by ``2 d``, a crossing at ``Omega = 0`` or
-    ``inf`` by ``d``.
+    poles with ``Re p > 0`` is the number of clockwise encirclements of ``-1/g`` by
+    ``L0``: :meth:`vibstab.StabilityLimits.encirclements`, evaluated just below and
+    just above ``gain`` (relative offsets of 1e-9), so that a gain on a crossing
+    gives both sides.
 
     Parameters
     ----------
@@ -177,60 +171,28 @@ def encirclement_count(lim: StabilityLimits, gain: float) -> tuple[float, float]
     -------
     tuple of float or None
         ``(Z just below gain, Z just above gain)`` (they differ when ``gain`` is a
-        crossing gain; ``inf`` above the neutral-type limit), or None when the
-        engine did not enumerate the crossings up to ``gain``.
+        crossing gain; ``inf`` above the neutral-type limit ``1/M``, ``M`` the
+        high-frequency limit of ``|L0|``), or None when the engine did not
+        enumerate the crossings up to ``gain``.
     """
     loop = lim.loop
     if loop is None:
         return None
     if lim.gain_checked_up_to is not None and gain >= lim.gain_checked_up_to:
         return None
-    events: list[tuple[float, float]] = [(c.gain, 2.0 * c.direction) for c in lim.crossings]
-    z, p, _ = loop.zpk()
-    scales = np.abs(np.concatenate([z, p]))
-    scales = scales[scales > 0]
-    lo = 1e-7 * (float(scales.min()) if scales.size else 1.0)
-    hi = 1e7 * (float(scales.max()) if scales.size else 1.0)
-    l_zero = lim.low_frequency_limit
-    if l_zero.real < 0.0:
-        events.append((-1.0 / l_zero.real, float(_endpoint_direction(loop, lo))))
     m_inf = lim.high_frequency_magnitude
-    if m_inf > 0.0 and loop.tau > 0.0:
-        events.append((1.0 / m_inf, -math.inf))
-    elif m_inf > 0.0:
-        l_inf = complex(loop.l0(np.array([hi]))[0])
-        if l_inf.real < 0.0 and abs(l_inf.imag) <= 1e-6 * abs(l_inf):
-            events.append((1.0 / m_inf, float(_endpoint_direction(loop, hi))))
-    below = -sum(d for g, d in events if g < gain * (1.0 - 1e-9))
-    above = -sum(d for g, d in events if g <= gain * (1.0 + 1e-9))
-    extra = _unlisted_tail_crossings(lim, gain) if loop.tau > 0.0 else 0
-    return below + 2 * extra, above + 2 * extra
+    neutral_limit = 1.0 / m_inf if loop.tau > 0.0 and m_inf > 0.0 else math.inf
 
+    def count(g: float) -> float | None:
+        if g >= neutral_limit:
+            return math.inf
+        n = lim.encirclements(g)
+        return None if n is None else float(n)
 
-def _unlisted_tail_crossings(lim: StabilityLimits, gain: float) -> int:
-    """Crossings beyond the engine's last listed one with ``|L0| > 1/gain``.
-
-    With a delay the engine stops listing crossings once every larger gain is
-    unstable: beyond its stopping point ``|L0|`` is monotone and every crossing is
-    clockwise, and between the last listed crossing and that point there is none.
-    So the crossings beyond the last listed one with ``|L0| > 1/g`` are the odd
-    multiples of pi that the unwrapped phase passes between that crossing and the
-    last frequency where ``|L0| = 1/g``.
-    """
-    from ..limits import loop_factors
-
-    if not lim.crossings or lim.loop is None:
-        return 0
-    f = loop_factors(lim.loop)
-    w_last = max(c.frequency for c in lim.crossings)
-    roots = f.magnitude_crossings(1.0 / gain)
-    if not roots or roots[-1] <= w_last:
-        return 0
-    ph_last = float(f.phase(np.array([w_last]))[0])
-    ph_g = float(f.phase(np.array([roots[-1]]))[0])
-    k_last = round((ph_last / math.pi - 1.0) / 2.0)
-    k_min = math.floor((ph_g / math.pi - 1.0) / 2.0) + 1
-    return max(0, k_last - k_min)
+    below, above = count(gain * (1.0 - 1e-9)), count(gain * (1.0 + 1e-9))
+    if below is None or above is None:
+        return None
+    return below, above
 
 
 def closed_loop_poles(
