@@ -151,7 +151,7 @@ def test_chain_toml_round_trip() -> None:
 
 
 def test_bad_models_and_too_few_points() -> None:
-    with pytest.raises(ParameterError, match="^model must be"):
+    with pytest.raises(ParameterError, match=r"^model must be"):
         parse_model("highpass+notch")
     with pytest.raises(ParameterError, match="at most one delay"):
         parse_model("delay+delay")
