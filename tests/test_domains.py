@@ -15,8 +15,8 @@ from vibstab.errors import ParameterError
 README = Path(__file__).resolve().parent.parent / "README.md"
 
 
-def test_readme_table_is_the_domain_table() -> None:
-    text = README.read_text(encoding="utf-8")
+def test_guide_table_is_the_domain_table() -> None:
+    text = (README.parent / "docs" / "guide" / "domains.md").read_text(encoding="utf-8")
     rows = dict(re.findall(r"^\| `(\w+)` \| [^|]* \| ([^|]+) \| [^|]* \|$", text, re.M))
     for key, d in DOMAINS.items():
         shown = d.allowed().replace("a number in ", "").replace("an integer in ", "integer ")

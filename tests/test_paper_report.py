@@ -138,13 +138,15 @@ def test_bad_arguments_exit_2(tmp_path, capsys):
 
 
 def test_readme_paper_numbers_are_the_command_s(built):
-    """The README's audit summary and Section 5 numbers are what the code gives."""
+    """The audit summary and Section 5 numbers of the README and the guide are the code's."""
     from pathlib import Path
 
     import vibstab as vs
     from vibstab.paper.section5 import rig_loop
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    guide = (root / "docs" / "guide" / "paper.md").read_text(encoding="utf-8")
     _, res = built
     n = {v: sum(e["verdict"] == v for e in res["audit"]) for v in VERDICTS}
     assert (f"Audit summary ({len(res['audit'])} claims: {n['holds']} hold, "
@@ -153,4 +155,8 @@ def test_readme_paper_numbers_are_the_command_s(built):
     g1 = vs.stability_limits(rig_loop("velocity", 1.0)).max_gain_si
     g10 = vs.stability_limits(rig_loop("velocity", 10.0)).max_gain_si
     assert f"max_gain_si   # {g1:.6g}... N s/m" in readme
-    assert f"{g10:.4g} N s/m (Fig. 9b)" in readme
+    assert f"{g10:.4g} N s/m (Fig. 9b)" in guide
+    assert f"{g1:.4g} N s/m (Fig. 9a)" in guide
+    assert (f"Audit summary ({len(res['audit'])} claims: {n['holds']} hold, "
+            f"{n['holds with conditions']} hold with conditions, {n['does not hold']} do not "
+            "hold)") in guide
