@@ -167,18 +167,6 @@ def side_bounds(measured: Sequence[Measured], lo: float, hi: float, outside: str
     return out
 
 
-def _polys(f: Factors) -> tuple[np.polynomial.Polynomial, np.polynomial.Polynomial]:
-    """``|A(j w)|^2 = N(w)/D(w)`` as polynomials in ``w`` (the delay does not count)."""
-    P = np.polynomial.Polynomial
-    num = P([f.k**2])
-    for z in f.zeros:
-        num = num * P([abs(z) ** 2, -2.0 * z.imag, 1.0])
-    den = P([1.0])
-    for q in f.poles:
-        den = den * P([abs(q) ** 2, -2.0 * q.imag, 1.0])
-    return num, den
-
-
 def _order(p: np.polynomial.Polynomial, at_zero: bool) -> int:
     c = np.asarray(p.coef)
     nz = np.flatnonzero(c != 0.0)
@@ -194,7 +182,7 @@ def sup_power(f: Factors, a: float, b: float, slope: float, edge: float) -> floa
     ``w (N' D - N D') + 2 s N D = 0``, a polynomial. The sup is at an end (or its
     limit, from the orders of ``N`` and ``D`` at 0 and infinity) or at a real root.
     """
-    num, den = _polys(f)
+    num, den = f.squared_magnitude()  # |A(j w)|^2; the delay does not count
     P = np.polynomial.Polynomial
     crit = (P([0.0, 1.0]) * (num.deriv() * den - num * den.deriv())
             + 2.0 * slope * num * den).trim()
