@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from dataclasses import replace
 from typing import Any
 
 from .. import _validate as v
@@ -103,18 +102,6 @@ def _as_flags(exc: ParameterError) -> ParameterError:
         return exc
     name = f"{flag} value {int(index.rstrip(']')) + 1}" if index else flag
     return ParameterError(name, exc.value, exc.allowed, exc.reason)
-
-
-def to_json(lim: StabilityLimits, loop: Loop) -> dict[str, Any]:
-    """The JSON object of ``vibstab limit --json``: ``lim.to_dict()`` (kept for callers)."""
-    if lim.loop is not loop:
-        lim = replace(lim, loop=loop)
-    return lim.to_dict()
-
-
-def margins_json(m: Margins) -> dict[str, Any]:
-    """The ``margins`` object of the JSON output: ``m.to_dict()`` (kept for callers)."""
-    return m.to_dict()
 
 
 def _fmt(x: float | None, unit: str = "") -> str:
