@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from typing import Any
 
 from .. import _validate as v
+from .._results import json_value
 from ..errors import ParameterError, UsageError
 from . import _args
 
@@ -44,17 +44,6 @@ def register(sub: Any) -> None:
                    help="use only the bounds stated in the rig file beyond the data")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
-
-
-def finite(x: Any) -> Any:
-    """``x`` with every non-finite float replaced by None (strict JSON)."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, dict):
-        return {k: finite(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [finite(v) for v in x]
-    return x
 
 
 def run(args: argparse.Namespace) -> int:
@@ -100,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
                 "rms_relative_difference": comparison.rms_relative_difference,
                 "measured_max_gain_si": comparison.measured_max_gain_si,
             }
-        print(json.dumps(finite(out), indent=2, allow_nan=False))
+        print(json.dumps(json_value(out), indent=2, allow_nan=False))
         return 0
     print(to_text(a))
     if comparison is not None:

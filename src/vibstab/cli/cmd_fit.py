@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 from typing import Any
 
 from ..errors import ParameterError
@@ -45,10 +46,10 @@ def run(args: argparse.Namespace) -> int:
     fit = fit_response(resp, args.model,
                        noise=None if args.noise is None else args.noise / 100.0)
     if args.plot is not None:
-        from ..rig.plots import _save, fit_figure
+        from ..rig.plots import fit_figure, save_figure
 
         try:
-            _save(fit_figure(fit), __import__("pathlib").Path(args.plot))
+            save_figure(fit_figure(fit), Path(args.plot))
         except OSError as exc:
             raise ParameterError("--plot", args.plot, "a file that can be written",
                                  str(exc)) from None
@@ -56,9 +57,7 @@ def run(args: argparse.Namespace) -> int:
         out = fit.to_dict()
         out["synthetic"] = resp.is_synthetic
         out["plot"] = args.plot
-        from .cmd_analyse import finite
-
-        print(json.dumps(finite(out), indent=2, allow_nan=False))
+        print(json.dumps(out, indent=2, allow_nan=False))
         return 0
     print(f"data          {resp.source}: {fit.n_points} points, {resp.frequency_hz[0]:g} to "
           f"{resp.frequency_hz[-1]:g} Hz{' (synthetic)' if resp.is_synthetic else ''}")

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._results import SKIP, DictResult
 from .._types import ArrayLike, ComplexArray, FloatArray
 from ..errors import ParameterError
 from .csvfile import FrequencyResponse
@@ -134,7 +135,7 @@ class FitParameter:
 
 
 @dataclass(frozen=True, eq=False)
-class FitResult:
+class FitResult(DictResult):
     """A weighted least-squares fit of a model to a frequency response.
 
     Attributes
@@ -163,15 +164,17 @@ class FitResult:
     """
 
     model: str
-    parameters: tuple[FitParameter, ...]
+    parameters: tuple[FitParameter, ...] = field(metadata=SKIP)  # by name, in _json_extra
     residual_rms: float
     dof: int
     n_points: int
-    covariance: FloatArray = field(repr=False)
-    source: str = ""
+    covariance: FloatArray = field(repr=False, metadata=SKIP)
+    source: str = field(default="", metadata=SKIP)  # written after the model
     success: bool = True
-    frequency_hz: FloatArray = field(default_factory=lambda: np.zeros(0), repr=False)
-    data: ComplexArray = field(default_factory=lambda: np.zeros(0, complex), repr=False)
+    frequency_hz: FloatArray = field(
+        default_factory=lambda: np.zeros(0), repr=False, metadata=SKIP)
+    data: ComplexArray = field(
+        default_factory=lambda: np.zeros(0, complex), repr=False, metadata=SKIP)
     warnings: tuple[str, ...] = ()
     starts: int = 1
 
@@ -222,20 +225,11 @@ class FitResult:
                 out.append(f"{key} = {p.value:.6g}")
         return "\n".join(out)
 
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready summary."""
-        return {
-            "model": self.model,
-            "source": self.source,
-            "parameters": {p.name: {"value": p.value, "stderr": p.stderr, "unit": p.unit}
-                           for p in self.parameters},
-            "residual_rms": self.residual_rms,
-            "dof": self.dof,
-            "n_points": self.n_points,
-            "success": self.success,
-            "warnings": list(self.warnings),
-            "starts": self.starts,
-        }
+    def _json_extra(self) -> list[tuple[str, Any, str | None]]:
+        """The source after the model, then the parameters by name (value, stderr, unit)."""
+        by_name = {p.name: {"value": p.value, "stderr": p.stderr, "unit": p.unit}
+                   for p in self.parameters}
+        return [("source", self.source, "model"), ("parameters", by_name, "source")]
 
 
 MAX_ABS_DB = 300.0

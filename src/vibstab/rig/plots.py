@@ -208,6 +208,5 @@ def save_figure(fig: Figure, path: Path) -> Path:
     return path
 
 
-_save = save_figure  # the old private name (cli/cmd_fit.py)
 
 __all__ = ["analysis_figures", "figures", "fit_figure", "nyquist_overlay", "save_figure"]
