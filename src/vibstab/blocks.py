@@ -90,11 +90,28 @@ class Block:
         return type(self).__name__
 
 
-def _hz_to_ratio(name: str, corner_hz: float, natural_frequency_hz: float, key: str) -> float:
+def hz_to_ratio(name: str, corner_hz: float, natural_frequency_hz: float, key: str) -> float:
     """``f_c / f_n``, with the corner checked so that ``key`` (alpha or beta) is in its domain.
 
     The message names the corner as given, with the range of corners in Hz that the
     plant's natural frequency allows.
+
+    Parameters
+    ----------
+    name : str
+        The corner's name in messages (a keyword, a flag or a rig-file key).
+    corner_hz : float
+        The corner frequency in Hz.
+    natural_frequency_hz : float
+        The plant's natural frequency ``f_n`` in Hz, > 0.
+    key : {"alpha", "beta"}
+        The normalised parameter the corner sets: ``alpha = f_n / f_c`` (high-pass,
+        integrator) or ``beta = f_c / f_n`` (low-pass).
+
+    Returns
+    -------
+    float
+        ``f_c / f_n``.
     """
     f = v.in_domain("corner_hz", corner_hz, name)
     fn = v.positive("natural_frequency_hz", natural_frequency_hz)
@@ -143,7 +160,7 @@ class HighPass(Block):
         name : str, default "corner_hz"
             Name of the corner in error messages (e.g. the rig-file key).
         """
-        return cls(alpha=1.0 / _hz_to_ratio(name, corner_hz, natural_frequency_hz, "alpha"))
+        return cls(alpha=1.0 / hz_to_ratio(name, corner_hz, natural_frequency_hz, "alpha"))
 
     def zeros(self) -> ComplexArray:  # noqa: D102
         return np.zeros(1, dtype=complex)
@@ -203,7 +220,7 @@ class LowPass(Block):
         name : str, default "corner_hz"
             Name of the corner in error messages (e.g. the rig-file key).
         """
-        return cls(beta=_hz_to_ratio(name, corner_hz, natural_frequency_hz, "beta"))
+        return cls(beta=hz_to_ratio(name, corner_hz, natural_frequency_hz, "beta"))
 
     def poles(self) -> ComplexArray:  # noqa: D102
         return np.array([complex(-self.beta, 0.0)])

@@ -31,7 +31,7 @@ from collections.abc import Sequence
 from functools import cache
 from typing import NoReturn
 
-from ..errors import ParameterError, VibstabError
+from ..errors import MissingParameterError, ParameterError, VibstabError
 
 EXIT_USAGE = 2
 
@@ -207,7 +207,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         _quiet_stdout()
         return 0
     except VibstabError as exc:
-        if type(exc) is ParameterError:  # subclasses word their own message
+        if isinstance(exc, ParameterError):
             exc = as_flag(parser, args.command, exc)
         print(f"{prefix} {_one_line(str(exc))}", file=sys.stderr)
         return EXIT_USAGE
@@ -257,6 +257,10 @@ def as_flag(
     for action in command_parser._actions:
         if action.dest == exc.name and action.option_strings:
             flag = max(action.option_strings, key=len)
+            if isinstance(exc, MissingParameterError):
+                return MissingParameterError(flag, exc.reason)
+            if type(exc) is not ParameterError:  # another subclass words its own message
+                return exc
             return ParameterError(flag, exc.value, exc.allowed, exc.reason)
     return exc
 

@@ -16,7 +16,7 @@ from typing import Any
 
 from .. import _validate as v
 from .._types import QUANTITIES
-from ..errors import ParameterError
+from ..errors import MissingParameterError, ParameterError
 from . import _args
 
 NETCDF_SUFFIXES = (".nc", ".nc4")
@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     if n_hp is None:
         n_hp = 1 if alpha is not None else 0
     if n_hp > 0 and alpha is None:
-        raise ParameterError("--alpha", None, "a SPEC", "--highpass N > 0 needs it")
+        raise MissingParameterError("--alpha", "a SPEC: --highpass N > 0 needs it")
     if n_hp == 0 and alpha is not None:
         raise ParameterError("--highpass", 0, "an integer >= 1 with --alpha")
     beta = None if args.lowpass is None else parse_spec("--lowpass", args.lowpass, "beta")

@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import __version__
 from .._types import FloatArray, Quantity
-from ..errors import ParameterError
+from ..errors import MissingParameterError, ParameterError
 from ._chain import ChainStructure
 from .engine import DEFAULT_CHUNK, Backend, stability_map
 
@@ -122,13 +122,35 @@ def parse_spec(name: str, text: str, key: str | None = None) -> FloatArray:
     return np.asarray(values, dtype=float)
 
 
-def _inputs(
+def map_inputs(
     structure: ChainStructure,
     zeta: FloatArray,
     alpha: FloatArray | None,
     beta: FloatArray | None,
     tau: FloatArray | None,
 ) -> dict[str, FloatArray]:
+    """The swept parameters of a map, as 1-D float arrays, checked against the chain.
+
+    Parameters
+    ----------
+    structure : ChainStructure
+        The chain the map is of.
+    zeta : array_like of float
+        Damping ratios.
+    alpha, beta, tau : array_like of float or None
+        Values of the high-pass ratio, the low-pass ratio and the normalised delay; each
+        must be given exactly when the chain has that kind of block.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``zeta`` and whichever of ``alpha``, ``beta``, ``tau`` the chain needs.
+
+    Raises
+    ------
+    vibstab.errors.ParameterError
+        A value the chain needs is missing, or one it has no block for is given.
+    """
     params: dict[str, FloatArray] = {"zeta": np.atleast_1d(np.asarray(zeta, dtype=float))}
     for name, value, needed in (
         ("alpha", alpha, structure.highpass > 0),
@@ -136,7 +158,7 @@ def _inputs(
         ("tau", tau, structure.delay),
     ):
         if needed and value is None:
-            raise ParameterError(name, None, "given: the chain needs it")
+            raise MissingParameterError(name, "the chain needs it")
         if not needed and value is not None:
             raise ParameterError(name, value, "absent: the chain has no such block")
         if value is not None:
@@ -218,7 +240,7 @@ def map_dataset(
     import xarray as xr
 
     structure = ChainStructure(feedback, highpass, lowpass, tau is not None)
-    params = _inputs(structure, np.asarray(zeta), alpha, beta, tau)
+    params = map_inputs(structure, np.asarray(zeta), alpha, beta, tau)
     names = tuple(n for n in DIM_ORDER if n in params)
     coords: dict[str, Any] = {}
     arrays = []

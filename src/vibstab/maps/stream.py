@@ -22,7 +22,7 @@ import numpy as np
 
 from .._types import FloatArray, Quantity
 from ._chain import ChainStructure
-from .dataset import DIM_ORDER, VARIABLE_ATTRS, _inputs, global_attrs
+from .dataset import DIM_ORDER, VARIABLE_ATTRS, global_attrs, map_inputs
 from .engine import DEFAULT_CHUNK, Backend, stability_map
 
 DEFAULT_BLOCK = 1 << 20
@@ -164,7 +164,7 @@ def write_map(
     from .engine import backend as pick_backend
 
     structure = ChainStructure(feedback, highpass, lowpass, tau is not None)
-    params = _inputs(structure, np.asarray(zeta), alpha, beta, tau)
+    params = map_inputs(structure, np.asarray(zeta), alpha, beta, tau)
     names = tuple(n for n in DIM_ORDER if n in params)
     dims = tuple(n for n in names if params[n].size > 1)
     shape = tuple(params[n].size for n in dims)

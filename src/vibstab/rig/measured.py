@@ -10,7 +10,7 @@ import numpy as np
 
 from .._types import ArrayLike, ComplexArray, FloatArray
 from ..blocks import Block
-from ..errors import ParameterError
+from ..errors import MissingParameterError, ParameterError
 from .csvfile import FrequencyResponse
 
 
@@ -176,7 +176,7 @@ class Measured(Block):
             values = np.asarray(response, dtype=complex)
             label = "measured" if name is None else name
         if fn_arg is None:
-            raise ParameterError("natural_frequency_hz", None, "a finite number > 0")
+            raise MissingParameterError("natural_frequency_hz", "a finite number > 0")
         fn = float(fn_arg)  # type: ignore[arg-type]
         if not (math.isfinite(fn) and fn > 0.0):
             raise ParameterError("natural_frequency_hz", fn_arg, "a finite number > 0")

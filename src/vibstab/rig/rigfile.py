@@ -59,7 +59,7 @@ from typing import Any
 
 from .. import _validate as v
 from .._types import QUANTITIES, Quantity
-from ..blocks import Block, Delay, HighPass, LeakyIntegrator, LowPass, Rational, _hz_to_ratio
+from ..blocks import Block, Delay, HighPass, LeakyIntegrator, LowPass, Rational, hz_to_ratio
 from ..errors import MissingParameterError, ParameterError, UsageError, VibstabError
 from ..loop import Loop
 from ..plant import Plant
@@ -168,7 +168,7 @@ class ChainElement:
             return LowPass.from_corner_hz(self.corner_hz, fn, name=where)
         if t in ("highpass2", "lowpass2"):
             assert self.corner_hz is not None and self.damping is not None
-            _hz_to_ratio(where, self.corner_hz, fn, "alpha" if t == "highpass2" else "beta")
+            hz_to_ratio(where, self.corner_hz, fn, "alpha" if t == "highpass2" else "beta")
             wc = 2.0 * math.pi * self.corner_hz
             den = (1.0, 2.0 * self.damping * wc, wc * wc)
             num = (1.0, 0.0, 0.0) if t == "highpass2" else (wc * wc,)
