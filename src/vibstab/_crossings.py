@@ -36,7 +36,7 @@ class PhaseModel(Protocol):
     """What the crossing search needs of an open loop.
 
     :class:`~vibstab._factors.Factors` for analytic loops,
-    :class:`~vibstab._factors.Terms` for loops with measured terms.
+    :class:`~vibstab._terms.Terms` for loops with measured terms.
     """
 
     @property

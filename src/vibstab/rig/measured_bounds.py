@@ -51,7 +51,8 @@ from typing import Literal
 
 import numpy as np
 
-from .._factors import Factors, Terms
+from .._factors import Factors
+from .._terms import Terms
 from .._types import FloatArray
 from .measured import Measured
 

@@ -38,8 +38,9 @@ import numpy as np
 
 from .. import _crossings as cx
 from .. import _tolerances as tol
-from .._factors import Factors, SampledTerm, Terms
+from .._factors import Factors
 from .._results import SKIP, DictResult
+from .._terms import SampledTerm, Terms
 from .._types import Quantity
 from ..blocks import Block
 from ..errors import CannotAssessError, ModelError
@@ -275,9 +276,9 @@ def sup_magnitude(f: Factors, a: float, b: float) -> float:
 
 
 def measured_terms(f: Factors, measured: list[Measured]) -> Terms:
-    """The loop as the engine's :class:`~vibstab._factors.Terms`: ``A`` times the data.
+    """The loop as the engine's :class:`~vibstab._terms.Terms`: ``A`` times the data.
 
-    Each measured block becomes a :class:`~vibstab._factors.SampledTerm` with the same
+    Each measured block becomes a :class:`~vibstab._terms.SampledTerm` with the same
     interpolation as :class:`Measured` (linear in ``ln Omega`` between samples).
     """
     sampled = tuple(SampledTerm.from_samples(m.Omega, m.phase(m.Omega), m.logmag(m.Omega))
