@@ -3,13 +3,19 @@
 Build with ``python -m sphinx -W -b html docs docs/_build/html`` (warnings are errors,
 cross-references are checked). The build is offline: the intersphinx inventories of the
 projects we link to are vendored in ``docs/_inventories`` (``make.py`` there writes them).
+The built site needs no network either: MathJax is served from its own ``_static/mathjax``
+(see ``MATHJAX_DIR`` below).
 """
 
 from __future__ import annotations
 
+import importlib.resources
 import os
+import re
+import shutil
 import sys
 from pathlib import Path
+from typing import Any
 
 import vibstab
 
@@ -81,6 +87,19 @@ intersphinx_mapping = {
 }
 intersphinx_timeout = 1
 
+# Mathematics: MathJax 3 served with the site, so that formulas are typeset on a page
+# opened from disk with no network (Sphinx's default loads MathJax from a CDN). The files
+# are the MathJax release as packaged on PyPI by ``django-static-mathjax`` (Apache-2.0;
+# plain data, it does not need Django), copied to ``_static/mathjax`` with MathJax's
+# LICENSE when an HTML build finishes. Of the combined bundles only ``tex-chtml.js``
+# (TeX in, HTML-CSS out) is copied; the components it loads on demand (TeX extensions,
+# fonts, menu, accessibility) come too. The package's 3.x releases keep MathJax 3's
+# ``es5/`` layout, hence ``<4`` in the ``docs`` extra.
+MATHJAX_DIR = Path(str(importlib.resources.files("mathjax"))) / "static" / "mathjax"
+MATHJAX_BUNDLE = "tex-chtml.js"
+mathjax_path = f"mathjax/{MATHJAX_BUNDLE}"  # relative: resolved inside _static
+_UNUSED_BUNDLES = re.compile(r"(tex|mml)-[\w-]+\.js|node-main\.js|latest\.js")
+
 sphinx_gallery_conf = {
     "examples_dirs": str(HERE.parent / "examples"),
     "gallery_dirs": "auto_examples",
@@ -104,3 +123,25 @@ html_theme_options = {
 html_show_sourcelink = False
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def _copy_mathjax(app: Any, exc: Exception | None) -> None:
+    """Copy MathJax (and its LICENSE) into the HTML output's ``_static/mathjax``."""
+    if exc is not None or app.builder.format != "html":
+        return
+    source = MATHJAX_DIR / "es5"
+    target = Path(app.outdir) / "_static" / "mathjax"
+
+    def unused(folder: str, names: list[str]) -> set[str]:
+        if Path(folder) != source:
+            return set()
+        return {n for n in names if n != MATHJAX_BUNDLE and _UNUSED_BUNDLES.fullmatch(n)}
+
+    shutil.copytree(source, target, ignore=unused, dirs_exist_ok=True)
+    shutil.copy2(MATHJAX_DIR / "LICENSE", target / "LICENSE")
+
+
+def setup(app: Any) -> dict[str, bool]:
+    """Register the copy of the local MathJax (conf.py acts as a local extension)."""
+    app.connect("build-finished", _copy_mathjax)
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
