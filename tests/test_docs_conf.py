@@ -9,6 +9,7 @@ that it copies nothing into a non-HTML build.
 
 from __future__ import annotations
 
+import os
 import runpy
 import sys
 from pathlib import Path
@@ -24,11 +25,13 @@ CONF = Path(__file__).resolve().parents[1] / "docs" / "conf.py"
 
 @pytest.fixture(scope="module")
 def conf() -> dict[str, Any]:
-    saved = list(sys.path)
+    saved_path, saved_env = list(sys.path), dict(os.environ)
     try:
         return runpy.run_path(str(CONF))
-    finally:
-        sys.path[:] = saved
+    finally:  # conf.py extends sys.path and sets MPLBACKEND: leave the session as it was
+        sys.path[:] = saved_path
+        os.environ.clear()
+        os.environ.update(saved_env)
 
 
 def _build(conf: dict[str, Any], outdir: Path, fmt: str = "html") -> Path:
