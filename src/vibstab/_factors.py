@@ -374,6 +374,13 @@ class Factors:
         m = np.abs(self.roots)
         return np.asarray(m[m > 0.0])
 
+    def scale_range(self) -> tuple[float, float]:
+        """Smallest and largest modulus of the nonzero roots (1, 1 if none)."""
+        scales = self.scales()
+        if not scales.size:
+            return 1.0, 1.0
+        return float(scales.min()), float(scales.max())
+
     def squared_magnitude(self) -> tuple[np.polynomial.Polynomial, np.polynomial.Polynomial]:
         """``|L0(j w)|^2`` as numerator and denominator polynomials in ``w``."""
         P = np.polynomial.Polynomial

@@ -8,6 +8,11 @@ counts twice (the negative frequencies mirror it), a crossing at ``Omega = 0`` o
 ``Omega = inf`` once, with sign +1 when the phase increases through it
 (counter-clockwise). The gains between consecutive crossings where the count is
 zero are the stable gain intervals.
+
+:func:`stability_limits` chooses where to search (:func:`find_crossings`); the short
+cuts of a delay loop's search (the tail rule among them) are in :mod:`vibstab._delay`,
+the winding-number sweep in :mod:`vibstab._winding`; their public names are
+importable from here too.
 """
 
 from __future__ import annotations
@@ -21,9 +26,26 @@ import numpy as np
 
 from . import _crossings as cx
 from . import _tolerances as tol
+from ._delay import (
+    delay_bounds,
+    delay_tail,
+    reduced_crossings,
+    reducible_region,
+    rising_region,
+    tail_start,
+)
 from ._factors import Factors
 from ._results import REAL, SKIP, DictResult
 from ._types import FloatArray, Method, Quantity
+from ._winding import (
+    Crossing,
+    Event,
+    crossing_accuracies,
+    crossing_events,
+    crossing_magnitudes,
+    limit_events,
+    sweep_winding,
+)
 from .errors import CannotAssessError, ModelError, ParameterError
 from .loop import Loop
 
@@ -32,35 +54,34 @@ if TYPE_CHECKING:
 
     from .approximations import Approximation
 
+__all__ = [
+    "MAX_TAIL_WINDOWS",
+    "Crossing",
+    "Event",
+    "LimitsMethod",
+    "SIResult",
+    "StabilityLimits",
+    "analytic_factors",
+    "crossing_accuracies",
+    "crossing_events",
+    "crossing_magnitudes",
+    "delay_tail",
+    "find_crossings",
+    "limit_events",
+    "loop_factors",
+    "reduced_crossings",
+    "reducible_region",
+    "rising_region",
+    "stability_limits",
+    "sweep_winding",
+    "tail_start",
+]
+
+
 LimitsMethod: TypeAlias = Literal["polynomial-roots", "bracketing"]
 """How the crossings were found: exact polynomial roots (rational) or bracketing."""
 
 MAX_TAIL_WINDOWS = tol.MAX_TAIL_WINDOWS
-
-
-@dataclass(frozen=True)
-class Crossing(DictResult):
-    """A crossing of the negative real axis by ``L0(j Omega)``.
-
-    Attributes
-    ----------
-    frequency : float
-        Normalised frequency ``Omega`` (0 or ``inf`` for the limits).
-    real : float
-        ``Re L0`` at the crossing (< 0).
-    direction : int
-        +1 if the locus crosses counter-clockwise (phase increasing with
-        frequency, ``Im L0`` going from + to -), -1 if clockwise.
-    """
-
-    frequency: float
-    real: float
-    direction: int
-
-    @property
-    def gain(self) -> float:
-        """The normalised gain that puts ``-1/g`` on this crossing: ``-1/real``."""
-        return -1.0 / self.real
 
 
 class SIResult:
@@ -194,13 +215,8 @@ class StabilityLimits(SIResult, DictResult):
         if any(c.gain == gain for c in crossings):
             return None
         ccw = sum(2 * c.direction for c in crossings if c.gain < gain)
-        l_zero = self.low_frequency_limit
-        if l_zero.real < 0.0 and -1.0 / l_zero.real < gain:
-            ccw += _direction(f, 0.0)
-        at_inf = f.tau == 0.0 and m_inf > 0.0 and _is_level(f.phase_at_infinity())
-        if at_inf and 1.0 / m_inf < gain:
-            sc = f.scales()
-            ccw += _direction(f, 1e8 * (float(sc.max()) if sc.size else 1.0))
+        # the limits at 0 and infinity (with a delay, the event at 1/M lies above gain)
+        ccw += sum(int(d) for g, d, _ in limit_events(f) if g < gain)
         return -ccw
 
     def _crossings_up_to(self, f: Factors, gain: float) -> tuple[Crossing, ...]:
@@ -296,59 +312,6 @@ def _near(sorted_w: FloatArray, w: float) -> bool:
     """Whether ``w`` is within 1e-9 relative of a frequency of ``sorted_w``."""
     i = int(np.searchsorted(sorted_w, w))
     return any(abs(sorted_w[j] - w) <= 1e-9 * w for j in (i - 1, i) if 0 <= j < sorted_w.size)
-
-
-def _direction(f: Factors, w: float) -> int:
-    d = float(f.dphase(np.array([w]))[0])
-    return 1 if d > 0 else (-1 if d < 0 else 0)
-
-
-def _is_level(phase: float) -> bool:
-    return abs(phase - cx.nearest_level(phase)) <= tol.LEVEL_RTOL * max(1.0, abs(phase))
-
-
-Event = tuple[float, float, float]
-"""A breakpoint of the winding number: (gain, change of the counter-clockwise winding
-number about ``-1/g`` as ``g`` passes it, frequency of the crossing)."""
-
-
-def sweep_winding(
-    events: list[Event], cap: float | None
-) -> tuple[tuple[tuple[float, float | None], ...], float | None, float | None]:
-    """Stable gain intervals, the max gain and its frequency, from winding-number events.
-
-    The winding number is 0 at small gains; the gains where it is 0 again are stable.
-    Events at or above ``cap`` are ignored and the last interval ends at ``cap``. The
-    max gain is None when the interval that starts at 0 reaches ``cap``.
-    """
-    items = sorted(e for e in events if cap is None or e[0] < cap)
-    intervals: list[tuple[float, float | None]] = []
-    winding = 0.0
-    start: float | None = 0.0
-    max_gain: float | None = None
-    crit: float | None = None
-    i = 0
-    while i < len(items):
-        g = items[i][0]
-        j = i + 1
-        total = items[i][1]
-        while j < len(items) and items[j][0] <= g * (1.0 + tol.SAME_GAIN_RTOL):
-            total += items[j][1]
-            j += 1
-        before = winding
-        winding += total
-        if before == 0.0 and winding != 0.0:
-            if start is not None and start < g:
-                intervals.append((start, g))
-            if start == 0.0:
-                max_gain, crit = g, items[i][2]
-            start = None
-        elif before != 0.0 and winding == 0.0:
-            start = g
-        i = j
-    if start is not None:
-        intervals.append((start, cap))
-    return tuple(intervals), max_gain, crit
 
 
 def stability_limits(loop: Loop, *, method: Method = "auto") -> StabilityLimits:
@@ -450,14 +413,6 @@ def _choose_method(f: Factors, method: str) -> LimitsMethod:
     return "polynomial-roots" if method == "polynomial-roots" else "bracketing"
 
 
-def _scale_range(f: Factors) -> tuple[float, float]:
-    """Smallest and largest modulus of the nonzero roots (1, 1 if none)."""
-    scales = f.scales()
-    if not scales.size:
-        return 1.0, 1.0
-    return float(scales.min()), float(scales.max())
-
-
 def find_crossings(
     f: Factors, method: LimitsMethod, budget: cx.Budget | None = None
 ) -> tuple[list[float], float | None]:
@@ -470,306 +425,17 @@ def find_crossings(
     """
     if method == "polynomial-roots":
         return cx.polynomial_crossings(f), None
-    smin, smax = _scale_range(f)
+    smin, smax = f.scale_range()
     w_lo = tol.LOW_GRID_FACTOR * smin
     freqs = cx.low_tail_crossings(f, w_lo, budget)
     if not f.tau:
         w_hi = tol.RATIONAL_GRID_FACTOR * smax
         freqs += cx.bracketed_crossings(f, w_lo, w_hi, budget)
         return freqs + _rational_tail(f, w_hi, budget), None
-    w_mid, w_star = _delay_bounds(f)
+    w_mid, w_star = delay_bounds(f)
     freqs += cx.bracketed_crossings(f, w_lo, w_mid, budget)
     tail, checked = delay_tail(f, w_mid, w_star, freqs, budget)
     return freqs + tail, checked
-
-
-def _delay_bounds(f: Factors) -> tuple[float, float]:
-    """``(w_mid, w_star)``: where the full search of a delay loop ends, and the tail start."""
-    smin, smax = _scale_range(f)
-    w_star = tail_start(f)
-    w_lo = tol.LOW_GRID_FACTOR * smin
-    return max(w_lo, min(w_star, max(10.0 * smax, 2.0 / f.tau), tol.MAX_FREQUENCY)), w_star
-
-
-def rising_region(f: Factors, w_lo: float, w_hi: float) -> tuple[float, float] | None:
-    """An interval of ``[w_lo, w_hi]`` where ``|L0|`` rises and the phase falls, or None.
-
-    ``[w_a, w_r]`` between the last two stationary points of ``|L0|`` below ``w_hi`` (or
-    from ``w_lo``), where ``|L0(w_r)| > |L0(w_a)|``, the phase rate is provably
-    negative (:meth:`Factors.rate_bounds`) and at least
-    :data:`~vibstab._tolerances.RISING_MIN_CROSSINGS` levels are crossed.
-    """
-    turns = [t for t in f.magnitude_turns() if w_lo < t < w_hi]
-    if not turns:
-        return None
-    w_r = turns[-1]
-    w_a = turns[-2] if len(turns) > 1 else w_lo
-    lm = f.logmag(np.array([w_a, w_r]))
-    if not lm[1] > lm[0] or not f.rate_bounds(w_a, w_r)[1] < 0.0:
-        return None
-    if cx.count_levels(f.phase1(w_r), f.phase1(w_a)) < tol.RISING_MIN_CROSSINGS:
-        return None
-    return w_a, w_r
-
-
-def reducible_region(f: Factors) -> tuple[float, float] | None:
-    """The :func:`rising_region` that :func:`reduced_crossings` reduces (delay loops)."""
-    if f.tau <= 0.0:
-        return None
-    w_lo = tol.LOW_GRID_FACTOR * _scale_range(f)[0]
-    return rising_region(f, w_lo, _delay_bounds(f)[0])
-
-
-def reduced_crossings(
-    f: Factors, budget: cx.Budget | None = None
-) -> tuple[list[float], float | None, float] | None:
-    """The crossings of a delay loop with its rising region reduced to one, or None.
-
-    In :func:`rising_region` ``[w_a, w_r]`` every crossing is clockwise (the phase
-    falls) and, ``|L0|`` rising, its gain is smaller than that of every crossing before
-    it: the last crossing there has the smallest gain ``g_r`` and the others lie above
-    it. They can only subtract from the winding number, so the stable intervals found
-    without them are exact below ``g_r``, and above ``g_r`` wherever the winding
-    number is already negative. The caller must check that no stable interval found
-    extends above ``g_r`` (else search the region in full).
-
-    Returns
-    -------
-    (freqs, checked, g_r) or None
-        None when the loop has no such region (or no crossing in it).
-    """
-    smin, _ = _scale_range(f)
-    w_lo = tol.LOW_GRID_FACTOR * smin
-    w_mid, w_star = _delay_bounds(f)
-    region = reducible_region(f)
-    if region is None:
-        return None
-    w_a, w_r = region
-    level = (2 * math.ceil((f.phase1(w_r) / math.pi - 1.0) / 2.0) + 1) * math.pi
-    kept = cx.bracketed_root(f, w_a, w_r, level) if f.phase1(w_a) >= level else None
-    if kept is None:
-        return None
-    freqs = cx.low_tail_crossings(f, w_lo, budget)
-    if w_a > w_lo:
-        freqs += cx.bracketed_crossings(f, w_lo, w_a, budget)
-    freqs += [kept, *cx.bracketed_crossings(f, w_r, w_mid, budget)]
-    tail, checked = delay_tail(f, w_mid, w_star, freqs, budget)
-    g_r = 1.0 / float(crossing_magnitudes(f, np.array([kept]))[0])
-    return freqs + tail, checked, g_r
-
-
-def crossing_events(
-    f: Factors, freqs: list[float]
-) -> tuple[list[Crossing], list[Event], float]:
-    """The crossings at ``freqs``, their winding-number events and the accuracy.
-
-    Evaluated on all crossings at once: the magnitude by :func:`crossing_magnitudes`,
-    the direction from the sign of the phase rate, the accuracy by
-    :func:`crossing_accuracies`.
-    """
-    accuracy = 4.0 * tol.EPS * max(1, f.roots.size)
-    w = np.array(sorted(x for x in freqs if x > 0.0 and math.isfinite(x)), dtype=float)
-    if not w.size:
-        return [], [], accuracy
-    mags = crossing_magnitudes(f, w)
-    rates = f.dphase(w)
-    if not np.all(np.isfinite(mags) & np.isfinite(rates)):
-        raise CannotAssessError("cannot assess: |L0| or its phase rate is not finite at a "
-                                "crossing (the loop's scales overflow)")
-    accs = crossing_accuracies(f, w, rates)
-    crossings: list[Crossing] = []
-    events: list[Event] = []
-    for wi, mag, rate, acc in zip(w.tolist(), mags.tolist(), rates.tolist(), accs.tolist(),
-                                  strict=True):
-        if mag == 0.0:
-            continue
-        d = 1 if rate > 0 else (-1 if rate < 0 else 0)
-        crossings.append(Crossing(frequency=wi, real=-mag, direction=d))
-        events.append((1.0 / mag, 2.0 * d, wi))
-        accuracy = max(accuracy, acc)
-    return crossings, events, accuracy
-
-
-def limit_events(f: Factors) -> list[Event]:
-    """Winding-number events of the locus's limits at ``Omega = 0`` and ``inf``.
-
-    A limit on the negative real axis counts once (the negative frequencies do not
-    double it). With a delay and ``|L0| -> M > 0`` every gain ``>= 1/M`` is unstable
-    (neutral type): an event of weight ``-inf`` there.
-    """
-    events: list[Event] = []
-    l_zero = f.value_at_zero()
-    if l_zero.real < 0.0:
-        events.append((-1.0 / l_zero.real, float(_direction(f, 0.0)), 0.0))
-    m_inf = f.magnitude_at_infinity()
-    if f.tau == 0.0 and m_inf > 0.0 and _is_level(f.phase_at_infinity()):
-        w_big = 1e8 * _scale_range(f)[1]
-        events.append((1.0 / m_inf, float(_direction(f, w_big)), math.inf))
-    if f.tau > 0.0 and m_inf > 0.0:
-        events.append((1.0 / m_inf, -math.inf, math.inf))
-    return events
-
-
-def crossing_magnitudes(f: Factors, w: FloatArray) -> FloatArray:
-    """``|L0|`` at the crossings nearest ``w``, to better than the rounding of ``w``.
-
-    Near a lightly damped resonance ``|L0|`` can change by 1e-11 relative within one
-    ulp of the frequency. The phase offset at ``w`` (computed without cancellation)
-    gives the sub-ulp distance to the true crossing, and a first-order step in
-    ``log |L0|`` carries the magnitude there.
-
-    Raises
-    ------
-    CannotAssessError
-        If ``|L0|`` overflows at a crossing (a gain below 1e-308).
-    """
-    phase = f.phase(w)
-    odd = 2 * np.round((phase / math.pi - 1.0) / 2.0) + 1.0  # the level is odd * pi
-    rate = f.dphase(w)
-    log_mag = f.logmag(w)
-    off = f.phase_offset(w, 2 * odd)  # type: ignore[arg-type]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        step = np.where(rate != 0.0, f.dlogmag(w) * off / rate, 0.0)
-    log_mag = log_mag - step
-    if np.any(log_mag >= 709.0):
-        bad = float(w[np.argmax(log_mag)])
-        raise CannotAssessError(f"cannot assess: |L0| overflows (> 1e308) at the crossing "
-                                f"at Omega = {bad:.6g}")
-    return np.asarray(np.exp(log_mag))
-
-
-def crossing_accuracies(f: Factors, w: FloatArray, rates: FloatArray) -> FloatArray:
-    """Estimated relative error of each crossing's frequency and gain.
-
-    The frequency is uncertain by the phase rounding over the phase rate; the gain by
-    that times the magnitude slope (the sub-ulp correction of
-    :func:`crossing_magnitudes` removes the error of rounding ``w`` itself), plus the
-    rounding of the magnitude's factors.
-    """
-    rate = np.abs(rates)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dw = np.where(rate > 0.0, f.phase_rounding(w) / rate, math.inf)
-    freq_err = np.maximum(dw / w, 2.0 * tol.EPS)
-    gain_err = np.abs(f.dlogmag(w)) * dw + 4.0 * tol.EPS * max(1, f.roots.size)
-    return np.asarray(np.maximum(freq_err, gain_err))
-
-
-def tail_start(f: Factors) -> float:
-    """``w_star``: beyond it ``|L0|`` is monotone and the phase rate negative (delay).
-
-    ``|L0|^2`` is a ratio of polynomials, monotone beyond the largest real root of the
-    numerator of its derivative (:meth:`Factors.last_magnitude_turn`); the phase rate
-    is ``sum`` of the factors' rates ``- 2 pi tau``, negative once the increasing
-    factors' rates, bounded by :meth:`Factors.rate_negative_from`, fall below
-    ``2 pi tau``.
-    """
-    return f.rate_negative_from(1.01 * f.last_magnitude_turn())
-
-
-def delay_tail(
-    f: Factors,
-    w_from: float,
-    w_star: float,
-    freqs: list[float],
-    budget: cx.Budget | None = None,
-) -> tuple[list[float], float | None]:
-    """Crossings above ``w_from`` of a loop with a delay, up to the one that settles it.
-
-    Parameters
-    ----------
-    f : Factors
-        The loop (``tau > 0``).
-    w_from : float
-        Where the search of ``freqs`` stopped.
-    w_star : float
-        :func:`tail_start`: beyond it ``|L0|`` is monotone and the phase decreasing.
-    freqs : list of float
-        The crossings below ``w_from``.
-    budget : Budget, optional
-        Work bound of the subdivision.
-
-    Returns
-    -------
-    crossings : list of float
-        The tail crossings that can matter.
-    checked : float or None
-        None when complete; else the gain up to which the intervals are exact (the
-        window budget :data:`~vibstab._tolerances.MAX_TAIL_WINDOWS` ran out first).
-
-    Notes
-    -----
-    The tail rule, and why it is exact. Write ``W(g)`` for the counter-clockwise
-    winding number of the locus about ``-1/g``; with a stable open loop the closed
-    loop has ``-W(g) >= 0`` unstable poles, so ``W(g) <= 0`` for every gain, and the
-    gain is stable exactly where ``W(g) = 0``. ``W`` changes only at the gains
-    ``1/|L0|`` of the crossings (by ``+-2``) and of the limits at 0 and infinity.
-
-    Beyond ``w_star`` the phase decreases, so every crossing there is clockwise
-    (``-2``), and ``|L0|`` is monotone:
-
-    * if ``|L0|`` *rises* towards ``M = lim |L0| > 0``, each tail crossing lies at a
-      gain above ``1/M``, where the neutral-type closed loop is unstable anyway: no
-      tail crossing can matter and the search stops at ``w_star``;
-    * if ``|L0|`` *falls*, the tail crossings' gains increase with frequency. Let
-      ``G`` be the largest gain of all events found so far. Once the cumulative
-      winding over all found events is negative at ``G``, every gain above ``G`` is
-      unstable: later events are tail crossings, each subtracts 2, so ``W`` stays
-      negative. The search stops there. It stops at the latest at the first tail
-      crossing whose gain exceeds every gain found before it: just below that gain
-      ``W = W_total <= 0`` (every earlier event counted), so just above it
-      ``W <= -2``. Below ``G`` every event has been found, so the intervals are
-      exact. In the usual case the earlier events end at ``W = 0`` and the first
-      tail crossing settles it: only the first crossing of the tail can matter.
-
-    Windows are ``4/tau`` wide past ``w_star`` (about 0.6 crossings each; at most a
-    decade when the delay turns the phase slowly); below it they grow geometrically,
-    so an unbounded tail cannot hold the search. No window goes above
-    :data:`~vibstab._tolerances.MAX_FREQUENCY`.
-    """
-    out: list[float] = []
-    m_inf = f.magnitude_at_infinity()
-    width = 4.0 / f.tau
-    a = w_from
-    # past w_star |L0| is monotone: it rises iff its limit exceeds its value at w_star
-    rising = (math.isfinite(w_star) and m_inf > 0.0
-              and m_inf > float(np.exp(f.logmag(np.array([w_star]))[0])))
-    for _ in range(tol.MAX_TAIL_WINDOWS):
-        if a >= w_star and (rising or (out and _unstable_beyond(f, freqs + out, m_inf))):
-            return out, None
-        b = a + max(width, 0.25 * a) if a < w_star else a + min(width, 9.0 * a)
-        if a < w_star < b:
-            b = w_star
-        if not b <= tol.MAX_FREQUENCY or b <= a:
-            break
-        cx.search(f, a, b, out, None, budget)
-        a = b
-    here = float(np.exp(f.logmag(np.array([a]))[0]))
-    falling = a >= w_star and not rising
-    # beyond w_star a falling |L0| is bounded by its value at a; else by the rational bound
-    bound = here if falling else max(here, f.magnitude_bound_above(a))
-    return out, 1.0 / bound
-
-
-def _unstable_beyond(f: Factors, freqs: list[float], m_inf: float) -> bool:
-    """Whether every gain above the largest crossing gain is unstable.
-
-    True when the winding number from these crossings is nonzero above the gain of
-    the crossing with the smallest ``|L0|``.
-    """
-    w = np.asarray(freqs)
-    mags = np.exp(f.logmag(w))
-    dirs = np.sign(f.dphase(w))
-    order = np.argsort(1.0 / mags)
-    gains = (1.0 / mags)[order]
-    winding = np.cumsum(2.0 * dirs[order])
-    last = gains[-1]
-    l_zero = f.value_at_zero()
-    total = float(winding[-1])
-    if l_zero.real < 0.0 and -1.0 / l_zero.real > last:
-        return False  # an endpoint event lies beyond; keep it simple and keep searching
-    if m_inf > 0.0 and last >= 1.0 / m_inf:
-        return True
-    return total < 0.0
 
 
 def _rational_tail(f: Factors, w_hi: float, budget: cx.Budget | None = None) -> list[float]:
