@@ -162,8 +162,9 @@ def _real_cubic_roots(
     root ``p > 0``, ``p' < 0`` and ``p'' > 0`` (``c_0 > 0``, three positive roots), so
     the iterates rise monotonically to it. Then deflation by that root (stable for the
     smallest one) and the quadratic formula. The compiled kernel
-    (``_kernels._roots4``) takes the same steps. The results are only first guesses:
-    the caller refines and certifies each (:func:`certify_roots`).
+    (:mod:`vibstab.maps._fast`) starts instead from one Newton step at the root of the
+    quadratic part, which needs no loop. The results are only first guesses: the
+    caller refines and certifies each (:func:`certify_roots`).
     """
     u = np.zeros_like(c0)
     live = np.ones(u.shape, dtype=bool)

@@ -316,7 +316,7 @@ _backend = backend
 def _numba_chunk(
     s: ChainStructure, p: Params
 ) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
-    """The compiled kernels of :mod:`vibstab.maps._kernels` on one chunk."""
+    """The compiled kernels (:mod:`~vibstab.maps._fast`, :mod:`~vibstab.maps._kernels`)."""
     from . import _kernels as kn
 
     n = p.zeta.size
@@ -324,33 +324,42 @@ def _numba_chunk(
     crit = np.empty(n)
     bad = np.zeros(n, dtype=np.bool_)
     stable = np.zeros(n, dtype=bool)
-    al = kn.as_rows(p.alphas, n)
-    be = kn.as_rows(p.betas, n)
     zeta = np.ascontiguousarray(p.zeta)
     if s.delay:
         kn.delay_kernel(s.nz, s.k0, s.quarters_at_zero, s.quarters_at_infinity,
                         s.first_odd_level(), s.magnitude_at_infinity, MAX_DELAY_CROSSINGS,
-                        zeta, al, be, np.ascontiguousarray(p.tau), gmax, crit, bad)
+                        zeta, kn.as_rows(p.alphas, n), kn.as_rows(p.betas, n),
+                        np.ascontiguousarray(p.tau), gmax, crit, bad)
         return gmax, crit, stable, bad
     odd = s.odd_levels_rational()
     if not odd:
         return np.full(n, np.inf), np.full(n, np.nan), np.ones(n, bool), bad
     levels = s.levels_rational()
     mask = [int(q in odd) for q in levels]
-    if len(levels) <= 3:  # closed forms: the fast kernel, the full one where it declines
-        todo = np.zeros(n, dtype=np.bool_)
+    idx: np.ndarray | None = None
+    if len(levels) <= 3:  # closed forms: the SIMD kernel, the full one where it declines
+        from ._fast import fast_rational_kernel
+
+        todo = np.empty(n, dtype=np.bool_)
+        start = 0 if s.quarters_at_zero % 2 == 1 else 1
+        nc = (3 + s.highpass + s.lowpass - start + 1) // 2
         m0, m1, m2 = [*mask, 0, 0][:3]
-        kn.rational_fast_kernel(s.nz, s.k0, s.quarters_at_zero, m0, m1, m2, len(levels),
-                                zeta, al, be, gmax, crit, todo)
+        kernel = fast_rational_kernel(s.nz, s.k0, start, nc, s.highpass, s.lowpass,
+                                      (m0, m1, m2), len(levels))
+        alphas = tuple(np.ascontiguousarray(a) for a in p.alphas) or (zeta,)
+        betas = tuple(np.ascontiguousarray(b) for b in p.betas) or (zeta,)
+        kernel(zeta, alphas, betas, gmax, crit, todo)
         idx = np.flatnonzero(todo)
         if idx.size == 0:
             return gmax, crit, stable, bad
-    else:
-        idx = np.arange(n)
-    g, w, b = np.empty(idx.size), np.empty(idx.size), np.zeros(idx.size, dtype=np.bool_)
+    q = p if idx is None else p.take(idx)
+    m = q.zeta.size
+    g, w, b = np.empty(m), np.empty(m), np.zeros(m, dtype=np.bool_)
     kn.rational_kernel(s.nz, s.k0, s.quarters_at_zero, np.array(levels, dtype=np.int64),
-                       np.array(mask, dtype=np.int64), zeta[idx], np.ascontiguousarray(al[:, idx]),
-                       np.ascontiguousarray(be[:, idx]), g, w, b)
+                       np.array(mask, dtype=np.int64), np.ascontiguousarray(q.zeta),
+                       kn.as_rows(q.alphas, m), kn.as_rows(q.betas, m), g, w, b)
+    if idx is None:
+        return g, w, stable, b
     gmax[idx], crit[idx], bad[idx] = g, w, b
     return gmax, crit, stable, bad
 

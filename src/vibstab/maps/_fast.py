@@ -1,0 +1,240 @@
+"""Vectorised closed-form kernels for rational chains of degree <= 3 (numba, SIMD).
+
+:func:`fast_rational_kernel` compiles one kernel per chain *structure* (feedback,
+numbers of filters, which levels are odd multiples of pi): the structure is frozen
+into the kernel as constants, so the loops over the filters unroll, every branch
+of the per-configuration body folds to a select, and LLVM vectorises the loop over
+configurations (four doubles per AVX2 instruction on x86-64). Each compiled
+structure is cached on disk by numba (``cache=True``; closures are cached by the
+values of their constants), so the compilation is paid once per install.
+
+The algorithm is the polynomial route of :mod:`vibstab.maps._kernels` (which see
+for the error analysis) with a fixed amount of work per configuration, which is
+what vectorisation needs:
+
+* The crossings are the roots ``u = w^2`` of ``p(u) = sum_k c_k u^k`` (degree
+  ``d <= 3``, coefficients of alternating sign, ``c_0 > 0``; one positive root per
+  level, :mod:`vibstab.maps._chain`).
+* First guesses: degree 1, ``-c_0/c_1``; degree 2, the stable quadratic formula
+  (``c_1 < 0``, so ``q = (sqrt(disc) - c_1)/2 > 0`` and the roots are ``c_0/q`` and
+  ``q/c_2``); degree 3, the smallest root ``r_0`` from one Newton step taken at the
+  smaller root ``s`` of the quadratic part ``c_0 + c_1 u + c_2 u^2``, kept when it
+  lands in ``[t_1, s]`` (``p(s) = c_3 s^3 < 0`` puts ``r_0`` below ``s``; ``t_1 =
+  -c_0/c_1``, Newton's first step from 0, lies below ``r_0`` because ``p`` is convex
+  and decreasing on ``[0, r_0]``), else ``t_1``; the larger roots from the quadratic
+  left by deflating ``p`` by ``r_0``.
+* Two Newton steps on ``p`` polish each root. A root is accepted only if it has
+  converged (a step within 4 ulps, or a second step ``s_2`` with ``s_2^3 <= 4 eps u
+  s_1^2``: at Newton's quadratic rate the error left is ``~ s_2^3 / s_1^2``) and ``p``
+  has certified opposite signs at ``u (1 -+ 2^-40)`` (Horner's rounding bound, as in
+  :func:`vibstab.maps._kernels.rational_kernel`), with the sign below that its rank
+  needs, and for the cubic's levels 0 and 2 disjoint brackets. The guesses only
+  decide the speed: the certificate alone decides correctness.
+* ``g_max^2 = min_k |D_k|^2 / |N_k|^2``, a ratio of products of positive factors.
+
+A configuration whose roots are not certified (or whose products leave
+``[1e-200, 1e200]``) is flagged in ``todo``; the caller computes it with
+:func:`vibstab.maps._kernels.rational_kernel`.
+
+References
+----------
+.. [1] N. J. Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed.,
+   SIAM, 2002, Sec. 5.1 (Horner's rule).
+.. [2] C. Lattner and V. Adve, "LLVM: a compilation framework for lifelong program
+   analysis & transformation", CGO 2004 (the loop vectoriser numba relies on).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Callable
+from typing import Any
+
+from numba import njit  # type: ignore[import-untyped,unused-ignore]
+
+from .._tolerances import EPS
+from ._solve import ROOT_RADIUS
+
+
+@functools.cache
+def fast_rational_kernel(
+    nz: int, k0: float, start: int, nc: int, na: int, nb: int,
+    odd: tuple[int, int, int], n_levels: int,
+) -> Callable[..., Any]:
+    """The compiled kernel of one rational chain structure with ``nc - 1 <= 3``.
+
+    Parameters
+    ----------
+    nz : int
+        Zeros at the origin of the plant's transfer function (2, 1, 0 for
+        acceleration, velocity, displacement feedback).
+    k0 : float
+        Gain of the normalised plant.
+    start : int
+        Parity of the crossing polynomial: its coefficients are ``(-1)^k e_{start+2k}``.
+    nc : int
+        Number of its coefficients (degree + 1), 2 to 4.
+    na, nb : int
+        Numbers of high-pass and low-pass filters.
+    odd : tuple of int
+        1 where level ``k`` (ascending frequency) is an odd multiple of pi.
+    n_levels : int
+        Number of levels crossed (``nc - 1``).
+
+    Returns
+    -------
+    callable
+        ``kernel(zeta, alphas, betas, gmax, crit, todo)``: 1-D float arrays, tuples
+        of them (one array per filter; pass any one-array tuple when there is no
+        filter of a kind), and outputs written in place (``todo`` boolean).
+    """
+    if not 2 <= nc <= 4 or n_levels != nc - 1:
+        raise ValueError(f"closed forms need 1 to 3 levels (nc={nc}, n_levels={n_levels})")
+    return _build(nz, k0 * k0, start, nc, na, nb, odd[0], odd[1], odd[2], n_levels)
+
+
+def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
+           o0: int, o1: int, o2: int, nl: int) -> Callable[..., Any]:
+    """Compile the kernel with the structure frozen in (see :func:`fast_rational_kernel`)."""
+    ne = 3 + na + nb
+    err = 2.0 * (2 * nc + ne + 4) * EPS  # Horner's rounding bound (module docstring)
+    pair = nl == 3 and o0 == 1
+    rr = ROOT_RADIUS
+    eps = EPS
+
+    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    def horner(c0, c1, c2, c3, u):  # type: ignore[no-untyped-def]
+        if nc == 4:
+            return ((c3 * u + c2) * u + c1) * u + c0, (3.0 * c3 * u + 2.0 * c2) * u + c1
+        if nc == 3:
+            return (c2 * u + c1) * u + c0, 2.0 * c2 * u + c1
+        return c1 * u + c0, c1
+
+    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    def sign(c0, c1, c2, c3, u):  # type: ignore[no-untyped-def]
+        p, _ = horner(c0, c1, c2, c3, u)
+        s, _ = horner(abs(c0), abs(c1), abs(c2), abs(c3), u)
+        if abs(p) <= err * s:
+            return 0
+        return 1 if p > 0.0 else -1
+
+    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    def certify(c0, c1, c2, c3, u, index):  # type: ignore[no-untyped-def]
+        p, dp = horner(c0, c1, c2, c3, u)
+        u1 = u - p / dp
+        p, dp = horner(c0, c1, c2, c3, u1)
+        u2 = u1 - p / dp
+        s1 = abs(u1 - u)
+        s2 = abs(u2 - u1)
+        tol = 4.0 * eps * u2
+        # converged: a step within 4 ulps, or Newton's quadratic rate (e2 ~ s2^3/s1^2)
+        # puts the error left after the second step within them
+        done = s1 <= tol or s2 <= tol or s2 * s2 * s2 <= tol * s1 * s1
+        fine = u > 0.0 and u1 > 0.0 and u2 > 0.0 and u2 < math.inf
+        below = sign(c0, c1, c2, c3, u2 * (1.0 - rr))
+        above = sign(c0, c1, c2, c3, u2 * (1.0 + rr))
+        want = 1 if index % 2 == 0 else -1
+        return u2, done and fine and below == want and above == -want
+
+    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    def guesses(c0, c1, c2, c3):  # type: ignore[no-untyped-def]
+        nan = math.nan
+        if nc == 2:
+            return -c0 / c1, nan, nan
+        if nc == 3:
+            q = 0.5 * (math.sqrt(c1 * c1 - 4.0 * c0 * c2) - c1)  # c1 < 0: q > 0
+            return c0 / q, (q / c2 if o1 else nan), nan
+        t1 = -c0 / c1
+        s = c0 / (0.5 * (math.sqrt(c1 * c1 - 4.0 * c0 * c2) - c1))
+        p, dp = horner(c0, c1, c2, c3, s)
+        un = s - p / dp
+        r0 = un if (un >= t1 and un <= s) else t1
+        if o1:  # the middle root comes from the deflation alone: polish r0 first
+            for _ in range(2):
+                p, dp = horner(c0, c1, c2, c3, r0)
+                r0 = r0 - p / dp
+        q1 = c2 + r0 * c3  # deflated: c3 u^2 + q1 u + q0, with q1 > 0 > c3
+        q0 = c1 + r0 * q1
+        q = -0.5 * (q1 + math.sqrt(q1 * q1 - 4.0 * q0 * c3))
+        return r0, (q0 / q if o1 else nan), q / c3
+
+    @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
+    def kernel(zeta, al, be, gmax, crit, todo):  # type: ignore[no-untyped-def]
+        for i in range(zeta.shape[0]):
+            z = zeta[i]
+            e0, e1, e2, e3, e4, e5, e6, e7 = 1.0, 2.0 * z, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            for k in range(na):  # E(x) times (1 + a x)
+                a = al[k][i]
+                e7 += a * e6
+                e6 += a * e5
+                e5 += a * e4
+                e4 += a * e3
+                e3 += a * e2
+                e2 += a * e1
+                e1 += a * e0
+            for k in range(nb):  # times (b + x)
+                b = be[k][i]
+                e7 = b * e7 + e6
+                e6 = b * e6 + e5
+                e5 = b * e5 + e4
+                e4 = b * e4 + e3
+                e3 = b * e3 + e2
+                e2 = b * e2 + e1
+                e1 = b * e1 + e0
+                e0 = b * e0
+            if start == 0:
+                c0, c1, c2, c3 = e0, -e2, e4, -e6
+            else:
+                c0, c1, c2, c3 = e1, -e3, e5, -e7
+            if nc < 4:
+                c3 = 0.0
+            if nc < 3:
+                c2 = 0.0
+            g0, g1, g2 = guesses(c0, c1, c2, c3)
+            ok = True
+            best = math.inf
+            u_best = math.nan
+            u0 = math.nan
+            for lv in range(3):
+                if lv >= nl:
+                    continue
+                if lv == 0:
+                    if o0 == 0:
+                        continue
+                    u, cert = certify(c0, c1, c2, c3, g0, 0)
+                    u0 = u
+                elif lv == 1:
+                    if o1 == 0:
+                        continue
+                    u, cert = certify(c0, c1, c2, c3, g1, 1)
+                else:
+                    if o2 == 0:
+                        continue
+                    u, cert = certify(c0, c1, c2, c3, g2, 2)
+                    if pair:  # levels 0 and 2 are both falling: disjoint brackets
+                        cert = cert and u0 * (1.0 + rr) < u * (1.0 - rr)
+                re = 1.0 - u
+                num = k2
+                den = re * re + 4.0 * z * z * u
+                for _ in range(nz):
+                    num *= u
+                for k in range(na):
+                    a2u = al[k][i] * al[k][i] * u
+                    num *= a2u
+                    den *= 1.0 + a2u
+                for k in range(nb):
+                    b2 = be[k][i] * be[k][i]
+                    num *= b2
+                    den *= b2 + u
+                cert = cert and 1e-200 < num < 1e200 and 1e-200 < den < 1e200
+                ok = ok and cert
+                sq = den / num  # g^2 at this crossing
+                better = sq < best
+                best = sq if better else best
+                u_best = u if better else u_best
+            todo[i] = not ok
+            gmax[i] = math.sqrt(best)
+            crit[i] = math.sqrt(u_best)
+
+    return kernel  # type: ignore[no-any-return]
