@@ -85,9 +85,10 @@ def fast_rational_kernel(
     Returns
     -------
     callable
-        ``kernel(zeta, alphas, betas, gmax, crit, todo)``: 1-D float arrays, tuples
-        of them (one array per filter; pass any one-array tuple when there is no
-        filter of a kind), and outputs written in place (``todo`` boolean).
+        ``kernel(zeta, alphas, betas, gmax, crit, todo) -> valid``: 1-D float arrays,
+        tuples of them (one array per filter; pass any one-array tuple when there is
+        no filter of a kind), and outputs written in place (``todo`` boolean).
+        ``valid`` is False if any input is not finite and > 0 (outputs then undefined).
     """
     if not 2 <= nc <= 4 or n_levels != nc - 1:
         raise ValueError(f"closed forms need 1 to 3 levels (nc={nc}, n_levels={n_levels})")
@@ -161,11 +162,14 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
 
     @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
     def kernel(zeta, al, be, gmax, crit, todo):  # type: ignore[no-untyped-def]
+        valid = True  # every input finite and > 0 (the caller names the culprit if not)
         for i in range(zeta.shape[0]):
             z = zeta[i]
+            valid &= (z > 0.0) & (z < math.inf)
             e0, e1, e2, e3, e4, e5, e6, e7 = 1.0, 2.0 * z, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0
             for k in range(na):  # E(x) times (1 + a x)
                 a = al[k][i]
+                valid &= (a > 0.0) & (a < math.inf)
                 e7 += a * e6
                 e6 += a * e5
                 e5 += a * e4
@@ -175,6 +179,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
                 e1 += a * e0
             for k in range(nb):  # times (b + x)
                 b = be[k][i]
+                valid &= (b > 0.0) & (b < math.inf)
                 e7 = b * e7 + e6
                 e6 = b * e6 + e5
                 e5 = b * e5 + e4
@@ -236,5 +241,6 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
             todo[i] = not ok
             gmax[i] = math.sqrt(best)
             crit[i] = math.sqrt(u_best)
+        return valid
 
-    return kernel  # type: ignore[no-any-return]
+    return kernel

@@ -484,3 +484,4 @@ def as_rows(arrays: tuple[FloatArray, ...], n: int) -> FloatArray:
     if not arrays:
         return np.empty((0, n))
     return np.ascontiguousarray(np.stack(arrays))
+

@@ -41,6 +41,9 @@ from ._solve import (
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
 DEFAULT_CHUNK = 16384
+#: Chunk of the compiled kernels when ``chunk`` is left at its default (they need no
+#: working memory beyond the outputs; larger chunks only save Python overhead).
+NUMBA_CHUNK = 1 << 18
 MAX_DELAY_CROSSINGS = 4000
 """Crossings followed per configuration with a delay before giving it to the scalar engine."""
 Backend = Literal["auto", "numba", "numpy"]
@@ -194,7 +197,7 @@ def stability_map(
     betas: Sequence[ArrayLike] = (),
     tau: ArrayLike | None = None,
     *,
-    chunk: int = DEFAULT_CHUNK,
+    chunk: int | None = None,
     progress: Callable[[int], None] | None = None,
     backend: Backend | None = None,
 ) -> MapResult:
@@ -212,8 +215,10 @@ def stability_map(
         One array per low-pass filter: ``beta = omega_lp / omega_n`` (> 0).
     tau : array_like, optional
         Normalised delays ``T / T_n`` (> 0); required iff ``structure.delay``.
-    chunk : int
-        Configurations computed at once; bounds the working memory.
+    chunk : int, optional
+        Configurations computed at once; bounds the working memory. Default:
+        ``DEFAULT_CHUNK`` (16384) on NumPy, ``NUMBA_CHUNK`` (2^18) with the compiled
+        kernels, which need no working memory beyond the outputs.
     progress : callable, optional
         Called with the number of configurations finished after each chunk.
     backend : {"auto", "numba", "numpy"}, optional
@@ -260,7 +265,8 @@ def stability_map(
         raise ParameterError("betas", len(betas), f"{structure.lowpass} array(s)")
     if structure.delay != (tau is not None):
         raise ParameterError("tau", tau, "given iff the structure has a delay")
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+    if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int)
+                              or chunk < 1):
         raise ParameterError("chunk", chunk, "an integer >= 1")
     arrays = [np.asarray(zeta, dtype=float)]
     arrays += [np.asarray(a, dtype=float) for a in alphas]
@@ -270,26 +276,34 @@ def stability_map(
     arrays = [np.atleast_1d(x) for x in np.broadcast_arrays(*arrays)]
     names = ["zeta"] + [f"alpha_{i + 1}" for i in range(len(alphas))]
     names += [f"beta_{j + 1}" for j in range(len(betas))] + ["tau"]
-    for name, x in zip(names, arrays, strict=True):
-        if name != "tau" or structure.delay:
-            _check(name, x)
     shape = arrays[0].shape
     size = int(np.prod(shape))
-    chunk_fn = _chunk if _backend(backend, size, structure.delay) == "numpy" else _numba_chunk
+    compiled = _backend(backend, size, structure.delay) == "numba"
+    checked = [(name, x) for name, x in zip(names, arrays, strict=True)
+               if name != "tau" or structure.delay]
+    if not (compiled and _fused_check(structure)):
+        for name, x in checked:
+            _check(name, x)
+    chunk_fn = _numba_chunk if compiled else _numpy_chunk
+    if chunk is None:  # the kernels need no working memory: fewer, larger chunks
+        chunk = NUMBA_CHUNK if compiled else DEFAULT_CHUNK
     gmax = np.empty(size)
     crit = np.empty(size)
     stable = np.empty(size, dtype=bool)
-    fb = np.zeros(size, dtype=bool)
+    fb = np.empty(size, dtype=bool)
     na = structure.highpass
     nb = structure.lowpass
     for start in range(0, size, chunk):
         sl = slice(start, min(start + chunk, size))
-        flat = [_gather(x, sl, shape) for x in arrays]
+        flat = [_gather(x, sl, shape) for x in arrays[:-1]]
+        flat.append(_gather(arrays[-1], sl, shape) if structure.delay else flat[0])
         p = Params(flat[0], tuple(flat[1 : 1 + na]), tuple(flat[1 + na : 1 + na + nb]), flat[-1])
-        g, w, st, bad = chunk_fn(structure, p)
-        if np.any(bad):
+        g, w, st, bad = gmax[sl], crit[sl], stable[sl], fb[sl]
+        if not chunk_fn(structure, p, g, w, st, bad):  # in place, into the views
+            for name, x in checked:  # the kernel found a bad input: name it
+                _check(name, x)
+        if bad.any():
             _scalar_fill(structure, p.take(np.flatnonzero(bad)), g, w, st, bad)
-        gmax[sl], crit[sl], stable[sl], fb[sl] = g, w, st, bad
         if progress is not None:
             progress(sl.stop - sl.start)
     return MapResult(structure, gmax.reshape(out_shape), crit.reshape(out_shape),
@@ -313,34 +327,44 @@ def _gather(x: FloatArray, sl: slice, shape: tuple[int, ...]) -> FloatArray:
 _backend = backend
 
 
+def _fused_check(s: ChainStructure) -> bool:
+    """Whether the compiled kernel of ``s`` checks its inputs itself (the SIMD one)."""
+    return not s.delay and bool(s.odd_levels_rational()) and len(s.levels_rational()) <= 3
+
+
 def _numba_chunk(
-    s: ChainStructure, p: Params
-) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
-    """The compiled kernels (:mod:`~vibstab.maps._fast`, :mod:`~vibstab.maps._kernels`)."""
+    s: ChainStructure, p: Params, gmax: FloatArray, crit: FloatArray, stable: np.ndarray,
+    bad: np.ndarray,
+) -> bool:
+    """The compiled kernels (:mod:`~vibstab.maps._fast`, :mod:`~vibstab.maps._kernels`).
+
+    Writes the max gain, critical frequency, stable-for-all and needs-fallback flags
+    of one chunk into the given (contiguous) views. Returns False if the kernel
+    found an input not finite and > 0 (where :func:`_fused_check`; the caller checks
+    the inputs first otherwise).
+    """
     from . import _kernels as kn
 
     n = p.zeta.size
-    gmax = np.empty(n)
-    crit = np.empty(n)
-    bad = np.zeros(n, dtype=np.bool_)
-    stable = np.zeros(n, dtype=bool)
+    stable[:] = False
+    bad[:] = False
     zeta = np.ascontiguousarray(p.zeta)
     if s.delay:
         kn.delay_kernel(s.nz, s.k0, s.quarters_at_zero, s.quarters_at_infinity,
                         s.first_odd_level(), s.magnitude_at_infinity, MAX_DELAY_CROSSINGS,
                         zeta, kn.as_rows(p.alphas, n), kn.as_rows(p.betas, n),
                         np.ascontiguousarray(p.tau), gmax, crit, bad)
-        return gmax, crit, stable, bad
+        return True
     odd = s.odd_levels_rational()
     if not odd:
-        return np.full(n, np.inf), np.full(n, np.nan), np.ones(n, bool), bad
+        gmax[:], crit[:], stable[:] = np.inf, np.nan, True
+        return True
     levels = s.levels_rational()
     mask = [int(q in odd) for q in levels]
     idx: np.ndarray | None = None
     if len(levels) <= 3:  # closed forms: the SIMD kernel, the full one where it declines
         from ._fast import fast_rational_kernel
 
-        todo = np.empty(n, dtype=np.bool_)
         start = 0 if s.quarters_at_zero % 2 == 1 else 1
         nc = (3 + s.highpass + s.lowpass - start + 1) // 2
         m0, m1, m2 = [*mask, 0, 0][:3]
@@ -348,10 +372,11 @@ def _numba_chunk(
                                       (m0, m1, m2), len(levels))
         alphas = tuple(np.ascontiguousarray(a) for a in p.alphas) or (zeta,)
         betas = tuple(np.ascontiguousarray(b) for b in p.betas) or (zeta,)
-        kernel(zeta, alphas, betas, gmax, crit, todo)
-        idx = np.flatnonzero(todo)
+        if not kernel(zeta, alphas, betas, gmax, crit, bad):  # bad: declined by it
+            return False
+        idx = np.flatnonzero(bad)
         if idx.size == 0:
-            return gmax, crit, stable, bad
+            return True
     q = p if idx is None else p.take(idx)
     m = q.zeta.size
     g, w, b = np.empty(m), np.empty(m), np.zeros(m, dtype=np.bool_)
@@ -359,9 +384,19 @@ def _numba_chunk(
                        np.array(mask, dtype=np.int64), np.ascontiguousarray(q.zeta),
                        kn.as_rows(q.alphas, m), kn.as_rows(q.betas, m), g, w, b)
     if idx is None:
-        return g, w, stable, b
-    gmax[idx], crit[idx], bad[idx] = g, w, b
-    return gmax, crit, stable, bad
+        gmax[:], crit[:], bad[:] = g, w, b
+    else:
+        gmax[idx], crit[idx], bad[idx] = g, w, b
+    return True
+
+
+def _numpy_chunk(
+    s: ChainStructure, p: Params, gmax: FloatArray, crit: FloatArray, stable: np.ndarray,
+    bad: np.ndarray,
+) -> bool:
+    """:func:`_chunk` written into the given views (inputs checked by the caller)."""
+    gmax[:], crit[:], stable[:], bad[:] = _chunk(s, p)
+    return True
 
 
 def _chunk(s: ChainStructure, p: Params) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:

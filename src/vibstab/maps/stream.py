@@ -23,7 +23,7 @@ import numpy as np
 from .._types import FloatArray, Quantity
 from ._chain import ChainStructure
 from .dataset import DIM_ORDER, VARIABLE_ATTRS, global_attrs, map_inputs
-from .engine import DEFAULT_CHUNK, Backend, stability_map
+from .engine import Backend, stability_map
 
 DEFAULT_BLOCK = 1 << 20
 """Configurations per block written at once (about 100 MB of working memory)."""
@@ -83,14 +83,13 @@ def compute_block(
     backend: Backend | None = None,
 ) -> tuple[FloatArray, FloatArray, np.ndarray, int]:
     """``(max_gain, critical_frequency, stable_for_all_gains, n_fallback)`` of one block."""
-    n = len(params["zeta"])
     r = stability_map(
         structure,
         params["zeta"],
         [params["alpha"]] * structure.highpass if structure.highpass else [],
         [params["beta"]] * structure.lowpass if structure.lowpass else [],
         params.get("tau"),
-        chunk=max(n, 1) if backend == "numba" else DEFAULT_CHUNK,  # NumPy: cache-sized
+        chunk=None,  # the engine's default: cache-sized on NumPy, large when compiled
         backend=backend,
     )
     return r.max_gain, r.critical_frequency, r.stable_for_all_gains, r.n_fallback
