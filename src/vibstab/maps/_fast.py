@@ -113,10 +113,10 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         return c1 * u + c0, c1
 
     @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
-    def sign(c0, c1, c2, c3, u):  # type: ignore[no-untyped-def]
+    def sign(c0, c1, c2, c3, u, bound):  # type: ignore[no-untyped-def]
+        """Sign of ``p(u)``, 0 where ``|p(u)| <= bound`` (rounding could change it)."""
         p, _ = horner(c0, c1, c2, c3, u)
-        s, _ = horner(abs(c0), abs(c1), abs(c2), abs(c3), u)
-        if abs(p) <= err * s:
+        if abs(p) <= bound:
             return 0
         return 1 if p > 0.0 else -1
 
@@ -133,32 +133,46 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         # puts the error left after the second step within them
         done = s1 <= tol or s2 <= tol or s2 * s2 * s2 <= tol * s1 * s1
         fine = u > 0.0 and u1 > 0.0 and u2 > 0.0 and u2 < math.inf
-        below = sign(c0, c1, c2, c3, u2 * (1.0 - rr))
-        above = sign(c0, c1, c2, c3, u2 * (1.0 + rr))
+        # Horner's bound err * sum |c_k| v^k at both ends v = u2 (1 -+ rr): the sum grows
+        # with v, and (1 + rr)^3 < 1 + 4 rr
+        bound, _ = horner(abs(c0), abs(c1), abs(c2), abs(c3), u2)
+        bound *= err * (1.0 + 4.0 * rr)
+        below = sign(c0, c1, c2, c3, u2 * (1.0 - rr), bound)
+        above = sign(c0, c1, c2, c3, u2 * (1.0 + rr), bound)
         want = 1 if index % 2 == 0 else -1
         return u2, done and fine and below == want and above == -want
 
     @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
-    def guesses(c0, c1, c2, c3):  # type: ignore[no-untyped-def]
+    def roots(c0, c1, c2, c3):  # type: ignore[no-untyped-def]
+        """The certified roots (ascending) that the odd levels need: ``(u, ok)`` x 3."""
         nan = math.nan
         if nc == 2:
-            return -c0 / c1, nan, nan
+            u0, k0_ = certify(c0, c1, c2, c3, -c0 / c1, 0)
+            return u0, k0_, nan, False, nan, False
+        q = 0.5 * (math.sqrt(c1 * c1 - 4.0 * c0 * c2) - c1)  # c1 < 0: q > 0
         if nc == 3:
-            q = 0.5 * (math.sqrt(c1 * c1 - 4.0 * c0 * c2) - c1)  # c1 < 0: q > 0
-            return c0 / q, (q / c2 if o1 else nan), nan
-        t1 = -c0 / c1
-        s = c0 / (0.5 * (math.sqrt(c1 * c1 - 4.0 * c0 * c2) - c1))
-        p, dp = horner(c0, c1, c2, c3, s)
-        un = s - p / dp
-        r0 = un if (un >= t1 and un <= s) else t1
-        if o1:  # the middle root comes from the deflation alone: polish r0 first
-            for _ in range(2):
-                p, dp = horner(c0, c1, c2, c3, r0)
-                r0 = r0 - p / dp
-        q1 = c2 + r0 * c3  # deflated: c3 u^2 + q1 u + q0, with q1 > 0 > c3
-        q0 = c1 + r0 * q1
-        q = -0.5 * (q1 + math.sqrt(q1 * q1 - 4.0 * q0 * c3))
-        return r0, (q0 / q if o1 else nan), q / c3
+            u0, k0_ = certify(c0, c1, c2, c3, c0 / q, 0) if o0 else (nan, False)
+            u1, k1_ = certify(c0, c1, c2, c3, q / c2, 1) if o1 else (nan, False)
+            return u0, k0_, u1, k1_, nan, False
+        # cubic: the smallest root from the smaller root c0/q of c0 + c1 u + c2 u^2,
+        # the largest from the larger root of c1 + c2 u + c3 u^2 (independent, so the
+        # two run side by side), the middle one by deflating p by the smallest
+        u0, k0_ = certify(c0, c1, c2, c3, c0 / q, 0)
+        if o1:
+            q1 = c2 + u0 * c3  # deflated: c3 u^2 + q1 u + q0, with q1 > 0 > c3
+            q0 = c1 + u0 * q1
+            u1, k1_ = certify(c0, c1, c2, c3, q0 / (-0.5 * (q1 + math.sqrt(
+                q1 * q1 - 4.0 * q0 * c3))), 1)
+        else:
+            u1, k1_ = nan, False
+        if o2:
+            u2, k2_ = certify(c0, c1, c2, c3, -0.5 * (c2 + math.sqrt(
+                c2 * c2 - 4.0 * c1 * c3)) / c3, 2)  # c2 > 0 > c3
+        else:
+            u2, k2_ = nan, False
+        if pair:  # levels 0 and 2 are both falling: their brackets must be disjoint
+            k2_ = k2_ and u0 * (1.0 + rr) < u2 * (1.0 - rr)
+        return u0, k0_, u1, k1_, u2, k2_
 
     @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
     def kernel(zeta, al, be, gmax, crit, todo):  # type: ignore[no-untyped-def]
@@ -196,29 +210,16 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
                 c3 = 0.0
             if nc < 3:
                 c2 = 0.0
-            g0, g1, g2 = guesses(c0, c1, c2, c3)
+            u0, k0_, u1, k1_, u2, k2_ = roots(c0, c1, c2, c3)
             ok = True
             best = math.inf
             u_best = math.nan
-            u0 = math.nan
             for lv in range(3):
-                if lv >= nl:
+                if lv >= nl or (lv == 0 and o0 == 0) or (lv == 1 and o1 == 0) or (
+                        lv == 2 and o2 == 0):
                     continue
-                if lv == 0:
-                    if o0 == 0:
-                        continue
-                    u, cert = certify(c0, c1, c2, c3, g0, 0)
-                    u0 = u
-                elif lv == 1:
-                    if o1 == 0:
-                        continue
-                    u, cert = certify(c0, c1, c2, c3, g1, 1)
-                else:
-                    if o2 == 0:
-                        continue
-                    u, cert = certify(c0, c1, c2, c3, g2, 2)
-                    if pair:  # levels 0 and 2 are both falling: disjoint brackets
-                        cert = cert and u0 * (1.0 + rr) < u * (1.0 - rr)
+                u = u0 if lv == 0 else (u1 if lv == 1 else u2)
+                cert = k0_ if lv == 0 else (k1_ if lv == 1 else k2_)
                 re = 1.0 - u
                 num = k2
                 den = re * re + 4.0 * z * z * u
