@@ -148,3 +148,70 @@ def test_map_result_equality_and_dict():
     assert stable.to_dict()["critical_frequency"] == [None, None]
     with pytest.raises(TypeError):
         hash(a)
+
+
+# configurations (zeta, alphas, betas) of acceleration feedback through 2 high-pass and
+# 2 low-pass filters whose crossing lies close to the resonance, where two Newton steps
+# do not converge to 4 ulps: the SIMD kernel must decline them (found in the seeded
+# sample of benchmarks/bench_map.py)
+_HARD = [
+    (0.001030132834598538, (759.0291891209354, 12.83992032851818),
+     (26.469096487433607, 21.999530337476074)),
+    (0.001152759950914333, (54.091372455522794, 13.826427199259438),
+     (14.4725274414165, 59.12043273546857)),
+    (0.0011736419856554112, (56.55056162351984, 12.828466432532979),
+     (618.4122469783217, 10.553797414439694)),
+]
+
+
+def test_simd_kernel_declines_and_the_full_kernel_answers():
+    from vibstab.maps._fast import fast_rational_kernel
+
+    s = ChainStructure("acceleration", 2, 2)
+    zeta = np.array([h[0] for h in _HARD] + [0.05])
+    alphas = [np.array([h[1][k] for h in _HARD] + [10.0]) for k in range(2)]
+    betas = [np.array([h[2][k] for h in _HARD] + [100.0]) for k in range(2)]
+    n = zeta.size
+    g, w, todo = np.empty(n), np.empty(n), np.empty(n, dtype=bool)
+    kernel = fast_rational_kernel(s.nz, s.k0, 1, 3, 2, 2, (1, 0, 0), 2)
+    assert kernel(zeta, tuple(alphas), tuple(betas), g, w, todo)
+    assert todo[:3].all() and not todo[3]  # declined: handed to the full kernel
+    r = stability_map(s, zeta, alphas, betas, backend="numba")
+    assert r.n_fallback == 0
+    for i in range(n):
+        lim = vs.stability_limits(vs.make_loop(
+            "acceleration", float(zeta[i]), alphas=[float(a[i]) for a in alphas],
+            lowpass=[float(b[i]) for b in betas]))
+        assert r.max_gain[i] == pytest.approx(lim.max_gain, rel=1e-12)
+        assert r.critical_frequency[i] == pytest.approx(lim.critical_frequency, rel=1e-12)
+    assert g[3] == pytest.approx(r.max_gain[3], rel=1e-15)
+
+
+@pytest.mark.parametrize("case", [("velocity", 2, 2), ("displacement", 4, 0),
+                                  ("acceleration", 1, 2), ("velocity", 0, 1)])
+def test_simd_kernel_against_the_scalar_engine(case):
+    # the exact scalar search (no polynomial, no closed form) on the same configurations
+    s = ChainStructure(*case)
+    zeta, alphas, betas, _ = _sample(np.random.default_rng(77), s, 60)
+    r = stability_map(s, zeta, alphas, betas, backend="numba")
+    for i in range(zeta.size):
+        lim = vs.stability_limits(vs.make_loop(
+            s.feedback, float(zeta[i]), alphas=[float(a[i]) for a in alphas],
+            lowpass=[float(b[i]) for b in betas]))
+        if lim.max_gain is None:
+            assert math.isinf(r.max_gain[i])
+        else:
+            assert r.max_gain[i] == pytest.approx(lim.max_gain, rel=1e-11)
+
+
+@pytest.mark.parametrize(("where", "value"), [(0, math.nan), (1, -1.0), (2, math.inf),
+                                               (3, 0.0)])
+def test_simd_kernel_names_a_bad_input(where, value):
+    # the SIMD kernel checks its inputs itself; the error names the array and the value
+    s = ChainStructure("velocity", 2, 1)
+    arrays = [np.full(5000, 0.05), np.full(5000, 10.0), np.full(5000, 30.0),
+              np.full(5000, 50.0)]
+    arrays[where][4321] = value
+    name = ["zeta", "alpha_1", "alpha_2", "beta_1"][where]
+    with pytest.raises(vs.ParameterError, match=name):
+        stability_map(s, arrays[0], arrays[1:3], arrays[3:], backend="numba")

@@ -17,12 +17,12 @@ what vectorisation needs:
   level, :mod:`vibstab.maps._chain`).
 * First guesses: degree 1, ``-c_0/c_1``; degree 2, the stable quadratic formula
   (``c_1 < 0``, so ``q = (sqrt(disc) - c_1)/2 > 0`` and the roots are ``c_0/q`` and
-  ``q/c_2``); degree 3, the smallest root ``r_0`` from one Newton step taken at the
-  smaller root ``s`` of the quadratic part ``c_0 + c_1 u + c_2 u^2``, kept when it
-  lands in ``[t_1, s]`` (``p(s) = c_3 s^3 < 0`` puts ``r_0`` below ``s``; ``t_1 =
-  -c_0/c_1``, Newton's first step from 0, lies below ``r_0`` because ``p`` is convex
-  and decreasing on ``[0, r_0]``), else ``t_1``; the larger roots from the quadratic
-  left by deflating ``p`` by ``r_0``.
+  ``q/c_2``); degree 3, the smallest root from the smaller root of the quadratic
+  part ``c_0 + c_1 u + c_2 u^2`` (exact when the cubic term is negligible there),
+  the largest from the larger root of ``c_1 + c_2 u + c_3 u^2`` (``p(u)/u`` without
+  ``c_0/u``: exact when that term is negligible), so the two chains of work are
+  independent, and the middle one from the quadratic left by deflating ``p`` by the
+  smallest.
 * Two Newton steps on ``p`` polish each root. A root is accepted only if it has
   converged (a step within 4 ulps, or a second step ``s_2`` with ``s_2^3 <= 4 eps u
   s_1^2``: at Newton's quadratic rate the error left is ``~ s_2^3 / s_1^2``) and ``p``
