@@ -1,7 +1,7 @@
 """Benchmark of the map engine (vibstab.maps) against python-control; prints JSON.
 
     python benchmarks/bench_map.py [--quick] [--repeat R] [--cases all|rational|delay]
-                                   [--cli] [--startup]
+                                   [--cli] [--startup] [--compile]
 
 For each chain structure, ``R`` interleaved repeats of: ``stability_map`` over a
 seeded random sample with the compiled kernels (``backend="numba"``) and with NumPy
@@ -16,7 +16,9 @@ scalar engine (on the sub-sample) is reported too.
 ``--cli``: ``vibstab map`` end to end (start-up, computation, NetCDF) on the 1e6
 map of issue 13, against python-control per configuration of that chain measured
 in the same run. ``--startup``: ``vibstab --help`` and ``vibstab limit`` on a
-rational loop against ``python -c "import numpy"``.
+rational loop against ``python -c "import numpy"``. ``--compile``: the compiled
+kernels' first call (compilation into an empty cache) and cached call, in fresh
+interpreters.
 """
 
 from __future__ import annotations
@@ -222,6 +224,46 @@ def run_startup(repeat: int) -> dict:
     return out
 
 
+_FIRST_CALL = """
+import time
+t0 = time.process_time()
+import numba  # noqa: F401
+t1 = time.process_time()
+from vibstab.maps import ChainStructure, stability_map
+s = ChainStructure({feedback!r}, {highpass}, {lowpass}, {delay})
+stability_map(s, [0.05], [[10.0]] * {highpass}, [[100.0]] * {lowpass},
+              [0.01] if {delay} else None, backend="numba")
+t2 = time.process_time()
+print(t1 - t0, t2 - t1)
+"""
+
+
+def run_compile(repeat: int) -> dict:
+    """First call (compilation) and cached call of the kernels, in fresh interpreters.
+
+    Each case runs twice with an empty ``NUMBA_CACHE_DIR``: the first process
+    compiles and caches, the second loads the cache. CPU seconds of the process
+    (``time.process_time``), split into importing numba and the first map.
+    """
+    out = {}
+    cases = [("velocity", 3, 0, False), ("velocity", 2, 2, False), ("velocity", 2, 1, True)]
+    for case in cases:
+        rows: dict[str, list[float]] = {"import_numba": [], "compile": [], "cached": []}
+        for _ in range(repeat):
+            with tempfile.TemporaryDirectory() as cache:
+                env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+                code = _FIRST_CALL.format(feedback=case[0], highpass=case[1], lowpass=case[2],
+                                          delay=case[3])
+                for key in ("compile", "cached"):
+                    done = subprocess.run([sys.executable, "-c", code], capture_output=True,
+                                          text=True, check=True, env=env)
+                    imp, first = map(float, done.stdout.split())
+                    rows[key].append(first)
+                    rows["import_numba"].append(imp)
+        out[ChainStructure(*case).describe()] = {f"{k}_s_cpu": spread(v) for k, v in rows.items()}
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="smaller samples")
@@ -229,6 +271,8 @@ def main() -> None:
     ap.add_argument("--cases", choices=("all", "rational", "delay", "none"), default="all")
     ap.add_argument("--cli", action="store_true", help="vibstab map end to end")
     ap.add_argument("--startup", action="store_true", help="start-up of the CLI")
+    ap.add_argument("--compile", action="store_true",
+                    help="numba's first call (compilation) and cached call")
     args = ap.parse_args()
     rng = np.random.default_rng(20261214)
     load_at_start = os.getloadavg()
@@ -261,6 +305,8 @@ def main() -> None:
         report["cli_map_1e6"] = run_cli(args.repeat, rng)
     if args.startup:
         report["startup"] = run_startup(args.repeat)
+    if args.compile:
+        report["numba_first_and_cached_call"] = run_compile(args.repeat)
     report["machine"]["load_average_at_end"] = os.getloadavg()
     print(json.dumps(report, indent=2))
 
