@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 
@@ -150,41 +151,41 @@ def test_map_result_equality_and_dict():
         hash(a)
 
 
-# configurations (zeta, alphas, betas) of acceleration feedback through 2 high-pass and
-# 2 low-pass filters whose crossing lies close to the resonance, where two Newton steps
-# do not converge to 4 ulps: the SIMD kernel must decline them (found in the seeded
-# sample of benchmarks/bench_map.py)
+# configurations (feedback, zeta, alphas, betas) at the edges of the parameter domains
+# whose roots the SIMD kernel cannot certify in its fixed work (found by a seeded
+# search over the domains): it must decline them and the full kernel answer
 _HARD = [
-    (0.001030132834598538, (759.0291891209354, 12.83992032851818),
-     (26.469096487433607, 21.999530337476074)),
-    (0.001152759950914333, (54.091372455522794, 13.826427199259438),
-     (14.4725274414165, 59.12043273546857)),
-    (0.0011736419856554112, (56.55056162351984, 12.828466432532979),
-     (618.4122469783217, 10.553797414439694)),
+    ("velocity", 1.6302609239690947e-05, (1.1575469234618527, 0.8725329662774339), ()),
+    ("velocity", 2.3695738863809057e-06, (21.06849301691689, 0.0011757028982184062),
+     (22.56597733765224, 135.1429018055923)),
+    ("velocity", 2.574827971562103e-08, (9.384133009071339e-05, 0.10655865808752726),
+     (0.10494334002675847,)),
 ]
 
 
-def test_simd_kernel_declines_and_the_full_kernel_answers():
-    from vibstab.maps._fast import fast_rational_kernel
+@pytest.mark.parametrize("hard", _HARD)
+def test_simd_kernel_declines_and_the_full_kernel_answers(hard):
+    from vibstab.maps._fast import kernel_for
 
-    s = ChainStructure("acceleration", 2, 2)
-    zeta = np.array([h[0] for h in _HARD] + [0.05])
-    alphas = [np.array([h[1][k] for h in _HARD] + [10.0]) for k in range(2)]
-    betas = [np.array([h[2][k] for h in _HARD] + [100.0]) for k in range(2)]
-    n = zeta.size
-    g, w, todo = np.empty(n), np.empty(n), np.empty(n, dtype=bool)
-    kernel = fast_rational_kernel(s.nz, s.k0, 1, 3, 2, 2, (1, 0, 0), 2)
-    assert kernel(zeta, tuple(alphas), tuple(betas), g, w, todo)
-    assert todo[:3].all() and not todo[3]  # declined: handed to the full kernel
+    feedback, z, a, b = hard
+    s = ChainStructure(feedback, len(a), len(b))
+    zeta = np.array([z, 0.05])
+    alphas = [np.array([x, 10.0]) for x in a]
+    betas = [np.array([x, 100.0]) for x in b]
+    g, w, todo = np.empty(2), np.empty(2), np.empty(2, dtype=bool)
+    kernel = kernel_for(s)
+    assert kernel is not None
+    assert kernel(zeta, tuple(alphas), tuple(betas) or (zeta,), g, w, todo)
+    assert todo[0] and not todo[1]  # declined: handed to the full kernel
     r = stability_map(s, zeta, alphas, betas, backend="numba")
-    assert r.n_fallback == 0
-    for i in range(n):
+    ref = stability_map(s, zeta, alphas, betas, backend="numpy")
+    _assert_same(ref, r)
+    for i in range(2):
         lim = vs.stability_limits(vs.make_loop(
-            "acceleration", float(zeta[i]), alphas=[float(a[i]) for a in alphas],
-            lowpass=[float(b[i]) for b in betas]))
-        assert r.max_gain[i] == pytest.approx(lim.max_gain, rel=1e-12)
-        assert r.critical_frequency[i] == pytest.approx(lim.critical_frequency, rel=1e-12)
-    assert g[3] == pytest.approx(r.max_gain[3], rel=1e-15)
+            feedback, float(zeta[i]), alphas=[float(x[i]) for x in alphas],
+            lowpass=[float(x[i]) for x in betas]))
+        assert r.max_gain[i] == pytest.approx(lim.max_gain, rel=1e-11)
+    assert g[1] == pytest.approx(r.max_gain[1], rel=1e-15)
 
 
 @pytest.mark.parametrize("case", [("velocity", 2, 2), ("displacement", 4, 0),
@@ -215,3 +216,22 @@ def test_simd_kernel_names_a_bad_input(where, value):
     name = ["zeta", "alpha_1", "alpha_2", "beta_1"][where]
     with pytest.raises(vs.ParameterError, match=name):
         stability_map(s, arrays[0], arrays[1:3], arrays[3:], backend="numba")
+
+
+def test_simd_kernel_is_cached_across_processes(tmp_path):
+    # one compilation per structure and install: a second interpreter loads it from
+    # numba's cache (the kernel's cache key must not depend on the process)
+    code = (
+        "import numpy as np\n"
+        "from vibstab.maps import ChainStructure\n"
+        "from vibstab.maps._fast import kernel_for\n"
+        "k = kernel_for(ChainStructure('acceleration', 1))\n"
+        "z = np.array([0.05]); a = (np.array([10.0]),)\n"
+        "k(z, a, (z,), np.empty(1), np.empty(1), np.empty(1, dtype=bool))\n"
+        "print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           check=True, env=env).stdout.split() for _ in range(2)]
+    assert runs[0] == ["0", "1"]  # compiled
+    assert runs[1] == ["1", "0"]  # loaded

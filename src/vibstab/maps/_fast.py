@@ -3,7 +3,7 @@
 :func:`fast_rational_kernel` compiles one kernel per chain *structure* (feedback,
 numbers of filters, which levels are odd multiples of pi): the structure is frozen
 into the kernel as constants, so the loops over the filters unroll, every branch
-of the per-configuration body folds to a select, and LLVM vectorises the loop over
+of the per-configuration body folds to a select, and LLVM [2]_ vectorises the loop over
 configurations (four doubles per AVX2 instruction on x86-64). Each compiled
 structure is cached on disk by numba (``cache=True``; closures are cached by the
 values of their constants), so the compilation is paid once per install.
@@ -23,13 +23,14 @@ what vectorisation needs:
   ``c_0/u``: exact when that term is negligible), so the two chains of work are
   independent, and the middle one from the quadratic left by deflating ``p`` by the
   smallest.
-* Two Newton steps on ``p`` polish each root. A root is accepted only if it has
-  converged (a step within 4 ulps, or a second step ``s_2`` with ``s_2^3 <= 4 eps u
-  s_1^2``: at Newton's quadratic rate the error left is ``~ s_2^3 / s_1^2``) and ``p``
-  has certified opposite signs at ``u (1 -+ 2^-40)`` (Horner's rounding bound, as in
-  :func:`vibstab.maps._kernels.rational_kernel`), with the sign below that its rank
-  needs, and for the cubic's levels 0 and 2 disjoint brackets. The guesses only
-  decide the speed: the certificate alone decides correctness.
+* Newton's method on ``p`` polishes each root: one step for degrees 1 and 2 (their
+  closed forms are accurate to a few ulps), two for the cubic. A root is accepted
+  only if it has converged, by the Newton-Kantorovich estimate of the error the last
+  step ``s`` leaves, ``|p''| s^2 / (2 |p'|) <= eps u`` (with ``|p''|`` bounded over the
+  step; [3]_), and ``p`` has certified opposite signs at ``u (1 -+ 2^-40)`` (Horner's
+  rounding bound, as in :func:`vibstab.maps._kernels.rational_kernel`), with the sign
+  below that its rank needs, and for the cubic's levels 0 and 2 disjoint brackets.
+  The guesses only decide the speed: the certificate alone decides correctness.
 * ``g_max^2 = min_k |D_k|^2 / |N_k|^2``, a ratio of products of positive factors.
 
 A configuration whose roots are not certified (or whose products leave
@@ -42,10 +43,13 @@ References
    SIAM, 2002, Sec. 5.1 (Horner's rule).
 .. [2] C. Lattner and V. Adve, "LLVM: a compilation framework for lifelong program
    analysis & transformation", CGO 2004 (the loop vectoriser numba relies on).
+.. [3] J. M. Ortega and W. C. Rheinboldt, *Iterative Solution of Nonlinear Equations
+   in Several Variables*, SIAM, 2000, Sec. 12.6 (the Newton-Kantorovich theorem).
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 from collections.abc import Callable
@@ -54,7 +58,25 @@ from typing import Any
 from numba import njit  # type: ignore[import-untyped,unused-ignore]
 
 from .._tolerances import EPS
+from ._chain import ChainStructure
 from ._solve import ROOT_RADIUS
+
+
+def kernel_for(s: ChainStructure) -> Callable[..., Any] | None:
+    """The kernel of rational chain structure ``s``, or None if it has none.
+
+    None for a delay, for a chain with no odd level, or with more than three levels
+    (no closed form).
+    """
+    levels = s.levels_rational() if not s.delay else ()
+    odd = s.odd_levels_rational() if not s.delay else ()
+    if not odd or len(levels) > 3:
+        return None
+    start = 0 if s.quarters_at_zero % 2 == 1 else 1
+    nc = (3 + s.highpass + s.lowpass - start + 1) // 2
+    m0, m1, m2 = [*(int(q in odd) for q in levels), 0, 0][:3]
+    return fast_rational_kernel(s.nz, s.k0, start, nc, s.highpass, s.lowpass,
+                                (m0, m1, m2), len(levels))
 
 
 @functools.cache
@@ -95,12 +117,28 @@ def fast_rational_kernel(
     return _build(nz, k0 * k0, start, nc, na, nb, odd[0], odd[1], odd[2], n_levels)
 
 
+def _stable_uuid(dispatcher: Any, name: str) -> None:
+    """Give a jitted helper the same pickle in every process.
+
+    numba's on-disk cache keys a closure by the pickle of its closure variables, and a
+    jitted function pickles with a random UUID (drawn lazily, for deserialisation), so
+    a kernel calling jitted closures would be compiled again in every process. A UUID
+    derived from the structure makes the key reproducible. Where numba has no such
+    hook the kernel is still correct, only compiled once per process.
+    """
+    with contextlib.suppress(AttributeError, AssertionError):  # other numba versions
+        dispatcher._set_uuid(name)
+
+
 def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
            o0: int, o1: int, o2: int, nl: int) -> Callable[..., Any]:
     """Compile the kernel with the structure frozen in (see :func:`fast_rational_kernel`)."""
     ne = 3 + na + nb
     err = 2.0 * (2 * nc + ne + 4) * EPS  # Horner's rounding bound (module docstring)
     pair = nl == 3 and o0 == 1
+    # Newton steps per root: the closed forms of degrees 1-2 are accurate to a few
+    # ulps, the cubic's guesses (quadratic parts) less
+    steps = 1 if nc <= 3 else 2
     rr = ROOT_RADIUS
     eps = EPS
 
@@ -122,17 +160,18 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
 
     @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
     def certify(c0, c1, c2, c3, u, index):  # type: ignore[no-untyped-def]
-        p, dp = horner(c0, c1, c2, c3, u)
-        u1 = u - p / dp
-        p, dp = horner(c0, c1, c2, c3, u1)
-        u2 = u1 - p / dp
-        s1 = abs(u1 - u)
-        s2 = abs(u2 - u1)
-        tol = 4.0 * eps * u2
-        # converged: a step within 4 ulps, or Newton's quadratic rate (e2 ~ s2^3/s1^2)
-        # puts the error left after the second step within them
-        done = s1 <= tol or s2 <= tol or s2 * s2 * s2 <= tol * s1 * s1
-        fine = u > 0.0 and u1 > 0.0 and u2 > 0.0 and u2 < math.inf
+        x = u
+        for _ in range(steps - 1):
+            p, dp = horner(c0, c1, c2, c3, x)
+            x = x - p / dp
+        p, dp = horner(c0, c1, c2, c3, x)
+        st = p / dp
+        u2 = x - st
+        # Newton-Kantorovich: the last step leaves an error of about |p''| st^2 / (2 |p'|);
+        # |p''| <= curv between x, u2 and the root (within about |st| of x)
+        curv = abs(6.0 * c3) * (max(x, u2) + abs(st)) + abs(2.0 * c2)
+        done = curv * st * st <= 2.0 * eps * u2 * abs(dp)
+        fine = u > 0.0 and x > 0.0 and u2 > 0.0 and u2 < math.inf
         # Horner's bound err * sum |c_k| v^k at both ends v = u2 (1 -+ rr): the sum grows
         # with v, and (1 + rr)^3 < 1 + 4 rr
         bound, _ = horner(abs(c0), abs(c1), abs(c2), abs(c3), u2)
@@ -173,6 +212,11 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         if pair:  # levels 0 and 2 are both falling: their brackets must be disjoint
             k2_ = k2_ and u0 * (1.0 + rr) < u2 * (1.0 - rr)
         return u0, k0_, u1, k1_, u2, k2_
+
+    key = f"{nz}/{k2!r}/{start}/{nc}/{na}/{nb}/{o0}{o1}{o2}/{nl}"
+    for name, helper in (("horner", horner), ("sign", sign), ("certify", certify),
+                         ("roots", roots)):
+        _stable_uuid(helper, f"vibstab.maps._fast:{name}:{key}")
 
     @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
     def kernel(zeta, al, be, gmax, crit, todo):  # type: ignore[no-untyped-def]

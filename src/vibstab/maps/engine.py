@@ -363,13 +363,10 @@ def _numba_chunk(
     mask = [int(q in odd) for q in levels]
     idx: np.ndarray | None = None
     if len(levels) <= 3:  # closed forms: the SIMD kernel, the full one where it declines
-        from ._fast import fast_rational_kernel
+        from ._fast import kernel_for
 
-        start = 0 if s.quarters_at_zero % 2 == 1 else 1
-        nc = (3 + s.highpass + s.lowpass - start + 1) // 2
-        m0, m1, m2 = [*mask, 0, 0][:3]
-        kernel = fast_rational_kernel(s.nz, s.k0, start, nc, s.highpass, s.lowpass,
-                                      (m0, m1, m2), len(levels))
+        kernel = kernel_for(s)
+        assert kernel is not None
         alphas = tuple(np.ascontiguousarray(a) for a in p.alphas) or (zeta,)
         betas = tuple(np.ascontiguousarray(b) for b in p.betas) or (zeta,)
         if not kernel(zeta, alphas, betas, gmax, crit, bad):  # bad: declined by it
