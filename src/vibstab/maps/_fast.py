@@ -4,7 +4,9 @@
 numbers of filters, which levels are odd multiples of pi): the structure is frozen
 into the kernel as constants, so the loops over the filters unroll, every branch
 of the per-configuration body folds to a select, and LLVM [2]_ vectorises the loop over
-configurations (four doubles per AVX2 instruction on x86-64). Each compiled
+configurations (four doubles per AVX2 instruction on x86-64; ``fastmath`` allows only
+``contract``, i.e. fused multiply-adds, whose single rounding keeps every error bound
+below valid). Each compiled
 structure is cached on disk by numba (``cache=True``; closures are cached by the
 values of their constants), so the compilation is paid once per install.
 
@@ -151,14 +153,6 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         return c1 * u + c0, c1
 
     @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
-    def sign(c0, c1, c2, c3, u, bound):  # type: ignore[no-untyped-def]
-        """Sign of ``p(u)``, 0 where ``|p(u)| <= bound`` (rounding could change it)."""
-        p, _ = horner(c0, c1, c2, c3, u)
-        if abs(p) <= bound:
-            return 0
-        return 1 if p > 0.0 else -1
-
-    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
     def certify(c0, c1, c2, c3, u, index):  # type: ignore[no-untyped-def]
         x = u
         for _ in range(steps - 1):
@@ -171,15 +165,16 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         # |p''| <= curv between x, u2 and the root (within about |st| of x)
         curv = abs(6.0 * c3) * (max(x, u2) + abs(st)) + abs(2.0 * c2)
         done = curv * st * st <= 2.0 * eps * u2 * abs(dp)
-        fine = u > 0.0 and x > 0.0 and u2 > 0.0 and u2 < math.inf
+        fine = u2 > 0.0 and u2 < math.inf  # False for NaN
         # Horner's bound err * sum |c_k| v^k at both ends v = u2 (1 -+ rr): the sum grows
-        # with v, and (1 + rr)^3 < 1 + 4 rr
+        # with v, and (1 + rr)^3 < 1 + 4 rr. The index-th root needs the sign
+        # (-1)^index below it (p(0) = c0 > 0) and the opposite one above.
         bound, _ = horner(abs(c0), abs(c1), abs(c2), abs(c3), u2)
         bound *= err * (1.0 + 4.0 * rr)
-        below = sign(c0, c1, c2, c3, u2 * (1.0 - rr), bound)
-        above = sign(c0, c1, c2, c3, u2 * (1.0 + rr), bound)
-        want = 1 if index % 2 == 0 else -1
-        return u2, done and fine and below == want and above == -want
+        below, _ = horner(c0, c1, c2, c3, u2 * (1.0 - rr))
+        above, _ = horner(c0, c1, c2, c3, u2 * (1.0 + rr))
+        want = 1.0 if index % 2 == 0 else -1.0
+        return u2, done and fine and want * below > bound and -want * above > bound
 
     @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
     def roots(c0, c1, c2, c3):  # type: ignore[no-untyped-def]
@@ -214,11 +209,10 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         return u0, k0_, u1, k1_, u2, k2_
 
     key = f"{nz}/{k2!r}/{start}/{nc}/{na}/{nb}/{o0}{o1}{o2}/{nl}"
-    for name, helper in (("horner", horner), ("sign", sign), ("certify", certify),
-                         ("roots", roots)):
+    for name, helper in (("horner", horner), ("certify", certify), ("roots", roots)):
         _stable_uuid(helper, f"vibstab.maps._fast:{name}:{key}")
 
-    @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
+    @njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})  # type: ignore[misc,unused-ignore]
     def kernel(zeta, al, be, gmax, crit, todo):  # type: ignore[no-untyped-def]
         valid = True  # every input finite and > 0 (the caller names the culprit if not)
         for i in range(zeta.shape[0]):
