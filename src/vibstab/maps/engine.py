@@ -49,12 +49,14 @@ MAX_DELAY_CROSSINGS = 4000
 Backend = Literal["auto", "numba", "numpy"]
 BACKEND_ENV = "VIBSTAB_MAP_BACKEND"
 """Environment variable choosing the default backend (``auto``, ``numba`` or ``numpy``)."""
-NUMBA_MIN_CONFIGS = {False: 2_000_000, True: 200_000}
+NUMBA_MIN_CONFIGS = {False: 10_000_000, True: 2_000_000}
 """``auto`` imports numba for maps of at least this many configurations (rational, delay).
 
-Importing numba and loading its cached kernels costs about 0.5 s; the NumPy path
-spends that on about 2e6 rational or 2e5 delay configurations
-(``docs/notes/issue-13.md``). Once numba is imported, ``auto`` always uses it.
+Importing numba (0.2-0.4 s CPU) and its first call of a cached kernel (0.5-0.8 s: numba
+sets up its compiler once per process) cost about 1 s; the kernels save about 90 ns
+per rational and 500 ns per delay configuration against NumPy, so they repay it from
+about 1e7 rational or 2e6 delay configurations (``docs/notes/issue-13.md``). Once
+numba is imported, ``auto`` always uses it.
 """
 
 
