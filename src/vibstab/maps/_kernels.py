@@ -298,6 +298,36 @@ def _roots(c, nc, est):  # type: ignore[no-untyped-def]
         est[2] = hi
 
 
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _crossing_polynomial(z, al, be, i, start, nc, e, c):  # type: ignore[no-untyped-def]
+    """The crossing polynomial's ``nc`` coefficients into ``c`` (``e``: scratch).
+
+    ``E(x) = (x^2 + 2 zeta x + 1) prod(1 + a_i x) prod(b_j + x)`` into ``e``, then
+    ``c_k = (-1)^k e_{start + 2k}`` (the module docstring).
+    """
+    na = al.shape[0]
+    nb = be.shape[0]
+    e[0] = 1.0
+    e[1] = 2.0 * z
+    e[2] = 1.0
+    m = 3
+    for k in range(na):  # times (1 + a x)
+        a = al[k, i]
+        e[m] = a * e[m - 1]
+        for j in range(m - 1, 0, -1):
+            e[j] = e[j] + a * e[j - 1]
+        m += 1
+    for k in range(nb):  # times (b + x)
+        b = be[k, i]
+        e[m] = e[m - 1]
+        for j in range(m - 1, 0, -1):
+            e[j] = b * e[j] + e[j - 1]
+        e[0] = b * e[0]
+        m += 1
+    for k in range(nc):
+        c[k] = e[start + 2 * k] if k % 2 == 0 else -e[start + 2 * k]
+
+
 @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
 def rational_kernel(  # type: ignore[no-untyped-def]
     nz, k0, a_quarters, quarters, odd_mask, zeta, al, be, gmax, crit, bad
@@ -326,25 +356,7 @@ def rational_kernel(  # type: ignore[no-untyped-def]
     pair = nc - 1 == 3 and odd_mask[0] == 1  # cubic with odd levels 0 and 2
     for i in range(n):
         z = zeta[i]
-        e[0] = 1.0
-        e[1] = 2.0 * z
-        e[2] = 1.0
-        m = 3
-        for k in range(na):  # times (1 + a x)
-            a = al[k, i]
-            e[m] = a * e[m - 1]
-            for j in range(m - 1, 0, -1):
-                e[j] = e[j] + a * e[j - 1]
-            m += 1
-        for k in range(nb):  # times (b + x)
-            b = be[k, i]
-            e[m] = e[m - 1]
-            for j in range(m - 1, 0, -1):
-                e[j] = b * e[j] + e[j - 1]
-            e[0] = b * e[0]
-            m += 1
-        for k in range(nc):
-            c[k] = e[start + 2 * k] if k % 2 == 0 else -e[start + 2 * k]
+        _crossing_polynomial(z, al, be, i, start, nc, e, c)
         if closed:
             _roots(c, nc, est)
             for lv in range(n_levels):
@@ -430,9 +442,22 @@ def delay_kernel(  # type: ignore[no-untyped-def]
     nb = be.shape[0]
     a_rad = a_quarters * _HALF_PI
     b_rad = b_quarters * _HALF_PI
+    # the rational part's crossings, in closed form (degree <= 3), guess the first
+    # delayed crossing without a lower bound: the delay only adds lag, so the delayed
+    # crossing of a level lies below the rational one, close to it where tau w is small
+    ne = 3 + al.shape[0] + nb
+    start = 0 if a_quarters % 2 == 1 else 1
+    nc = (ne - start + 1) // 2
+    closed = 2 <= nc <= 4
+    e = np.empty(ne)
+    c = np.empty(ne)
+    est = np.full(4, math.nan)
     for i in range(n):
         z = zeta[i]
         t = tau[i]
+        if closed:
+            _crossing_polynomial(z, al, be, i, start, nc, e, c)
+            _roots(c, nc, est)
         best = math.log(m_inf) if m_inf > 0.0 else -math.inf
         w_best = math.inf if m_inf > 0.0 else math.nan
         w_mono, mono_ok = _monotone_from(nz, nb, z, al, be, i)
@@ -450,8 +475,14 @@ def delay_kernel(  # type: ignore[no-untyped-def]
             level = q * _HALF_PI
             lo = max(prev, (b_rad - level) / rate)
             hi = max((a_rad - level) / rate, lo)
-            if step > 0.0:
-                guess = prev + step
+            r = (a_quarters - 1 - q) // 2  # the rational root of this level, if any
+            w_rat = math.sqrt(est[r]) if closed and 0 <= r < nc - 1 else math.nan
+            if not (w_rat > lo and w_rat < hi):
+                w_rat = math.nan
+            if step > 0.0:  # one period of the delay on, or the rational crossing if below
+                guess = min(prev + step, w_rat) if w_rat == w_rat else prev + step
+            elif w_rat == w_rat:
+                guess = w_rat
             elif lo > 0.0:
                 guess = lo
             else:  # no lower bound yet: the geometric mean of the corners 1, 1/a_i, b_j
