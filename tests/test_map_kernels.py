@@ -214,8 +214,10 @@ def test_simd_kernel_names_a_bad_input(where, value):
               np.full(5000, 50.0)]
     arrays[where][4321] = value
     name = ["zeta", "alpha_1", "alpha_2", "beta_1"][where]
-    with pytest.raises(vs.ParameterError, match=name):
+    with pytest.raises(vs.ParameterError) as err:
         stability_map(s, arrays[0], arrays[1:3], arrays[3:], backend="numba")
+    # the value as the user would write it (no 'np.float64(...)')
+    assert str(err.value) == f"{name} must be finite numbers > 0 (got {value!r})"
 
 
 def test_simd_kernel_is_cached_across_processes(tmp_path):

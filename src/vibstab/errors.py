@@ -31,7 +31,10 @@ class ParameterError(VibstabError):
         self.value = value
         self.allowed = allowed
         self.reason = reason
-        message = f"{name} must be {allowed} (got {value!r})"
+        shown = value
+        if type(value).__module__ == "numpy" and getattr(value, "ndim", None) == 0:
+            shown = value.item()  # type: ignore[attr-defined]  # 'inf', not 'np.float64(inf)'
+        message = f"{name} must be {allowed} (got {shown!r})"
         if reason:
             message += f": {reason}"
         super().__init__(message)
