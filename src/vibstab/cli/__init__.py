@@ -198,7 +198,7 @@ def _quiet_stdout() -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(sys.argv[1:] if argv is None else list(argv))
+    args = parser.parse_args(attach_negative_values(sys.argv[1:] if argv is None else argv))
     prefix = f"vibstab {args.command}: error:"
     try:
         status: int = args.func(args)
@@ -221,6 +221,42 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{prefix} vibstab {args.command} {message}", file=sys.stderr)
         return EXIT_USAGE
     return status
+
+
+_NEGATIVE_VALUE = re.compile(r"-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
+def attach_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--flag -1:10:5`` as ``--flag=-1:10:5``, so that the value reaches its check.
+
+    argparse reads a token starting with ``-`` as an option unless it is a plain
+    negative number, so a negative range such as ``--alpha -1:1000:30`` would be
+    reported as "expected one argument" instead of by the range check that says what
+    is allowed. No option of vibstab starts with a digit, so nothing else changes.
+
+    Parameters
+    ----------
+    argv : sequence of str
+        The command line, without the program name.
+
+    Returns
+    -------
+    list of str
+        The same tokens, a negative value joined to the flag before it.
+
+    Examples
+    --------
+    >>> attach_negative_values(["map", "--alpha", "-1:1000:30", "--zeta", "0.1"])
+    ['map', '--alpha=-1:1000:30', '--zeta', '0.1']
+    """
+    out: list[str] = []
+    for token in argv:
+        if (out and out[-1].startswith("--") and "=" not in out[-1]
+                and _NEGATIVE_VALUE.match(token)):
+            out[-1] = f"{out[-1]}={token}"
+        else:
+            out.append(token)
+    return out
 
 
 def as_flag(
