@@ -500,6 +500,9 @@ def _delay_chunk(
     for b in p.betas:
         lg += np.log(b)
     corners = np.exp(lg / (1 + s.highpass + s.lowpass))
+    # the rational part's crossings (closed form, degree <= 3) guess the delayed ones:
+    # the delay only adds lag, so the delayed crossing of a level lies below it
+    u_rat = rational_roots(s, p) or []
     idx = np.flatnonzero(~bad)
     q = s.first_odd_level()
     a_rad = s.quarters_at_zero * _HALF_PI
@@ -515,7 +518,15 @@ def _delay_chunk(
         lv = np.full(idx.size, level)
         # no lower bound yet: the geometric mean of the corners 1, 1/a_i, b_j
         first = np.where(lo > 0.0, lo, np.minimum(0.5 * hi, corners[idx]))
-        guess = np.where(step[idx] > 0.0, prev[idx] + step[idx], first)
+        on = prev[idx] + step[idx]
+        r = (s.quarters_at_zero - 1 - q) // 2  # the rational root of this level, if any
+        if 0 <= r < len(u_rat):
+            with np.errstate(invalid="ignore"):
+                w_rat = np.sqrt(u_rat[r][idx])
+            usable = (w_rat > lo) & (w_rat < hi)
+            first = np.where(usable, w_rat, first)
+            on = np.where(usable & (w_rat < on), w_rat, on)
+        guess = np.where(step[idx] > 0.0, on, first)
         w, g, d, cert = bracketed_newton(s, sub, lv, lo, hi, guess)
         step[idx] = 2.0 * math.pi / np.abs(d)
         logm = _corrected_logmag(s, sub, w, g, d)
