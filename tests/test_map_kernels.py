@@ -37,7 +37,19 @@ def _assert_same(a: MapResult, b: MapResult) -> None:
     np.testing.assert_allclose(b.critical_frequency, a.critical_frequency, rtol=RTOL, atol=0.0)
 
 
-@pytest.mark.parametrize(("feedback", "n", "m"), RATIONAL)
+# one chain per kind of SIMD kernel (parity and degree of the crossing polynomial, which
+# levels are odd), every feedback among them, and chains with no odd level or degree > 3;
+# each compiles its own kernel, so the other families run with -m slow
+_KERNEL_KINDS = {
+    ("acceleration", 1, 0), ("velocity", 0, 2), ("velocity", 2, 0), ("acceleration", 3, 1),
+    ("velocity", 2, 2), ("displacement", 0, 1), ("displacement", 2, 1), ("velocity", 3, 0),
+    ("acceleration", 4, 1), ("displacement", 4, 1), ("acceleration", 0, 0),
+    ("velocity", 4, 2),
+}
+
+
+@pytest.mark.parametrize(("feedback", "n", "m"), [
+    pytest.param(*c, marks=() if c in _KERNEL_KINDS else pytest.mark.slow) for c in RATIONAL])
 def test_rational_kernel_equals_numpy(feedback, n, m):
     a, b = _both(ChainStructure(feedback, n, m), 400, seed=300 + 10 * n + m)
     _assert_same(a, b)

@@ -1,4 +1,8 @@
-"""The vectorised engine against the scalar exact engine and closed forms."""
+"""The vectorised engine against the scalar exact engine and closed forms.
+
+These are the NumPy path's checks (``test_map_kernels.py`` holds the compiled kernels to
+it): every map here runs on NumPy, whatever other tests have imported.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +16,13 @@ import vibstab as vs
 from vibstab.maps import ChainStructure, stability_map
 from vibstab.maps._chain import Params, logmag, phase
 from vibstab.maps._solve import u_polynomial
+from vibstab.maps.engine import BACKEND_ENV
+
+
+@pytest.fixture(autouse=True)
+def _numpy_backend(monkeypatch):
+    # "auto" would pick numba once any test has imported it
+    monkeypatch.setenv(BACKEND_ENV, "numpy")
 
 QUANTITIES = ("acceleration", "velocity", "displacement")
 RATIONAL = [(f, n, m) for f in QUANTITIES for n in range(5) for m in range(3)]
