@@ -249,3 +249,16 @@ def test_simd_kernel_is_cached_across_processes(tmp_path):
                            check=True, env=env).stdout.split() for _ in range(2)]
     assert runs[0] == ["0", "1"]  # compiled
     assert runs[1] == ["1", "0"]  # loaded
+
+
+def test_broadcast_inputs_reach_the_kernels_as_arrays_of_their_own():
+    # a broadcast view passed to numba makes NumPy warn (an error under this suite's
+    # filterwarnings); scalars and size-1 axes broadcast against each other must not
+    s = ChainStructure("acceleration", 1)
+    r = stability_map(s, 0.05, [np.array([10.0])], backend="numba")
+    assert r.max_gain[0] == pytest.approx(vs.eq6a(0.05, 10.0)[0], rel=1e-14)
+    zeta = np.geomspace(1e-3, 0.3, 7)[:, None]
+    alpha = np.geomspace(1.0, 1e3, 5)[None, :]
+    grid = stability_map(ChainStructure("velocity", 2), zeta, [alpha, alpha], backend="numba")
+    ref = stability_map(ChainStructure("velocity", 2), zeta, [alpha, alpha], backend="numpy")
+    _assert_same(ref, grid)

@@ -275,6 +275,10 @@ def stability_map(
     arrays += [np.asarray(b, dtype=float) for b in betas]
     arrays.append(np.asarray(0.0 if tau is None else tau, dtype=float))
     out_shape = np.broadcast_shapes(*(x.shape for x in arrays))
+    # inputs that already have the broadcast shape are used as they are; the others are
+    # broadcast views, gathered (copied) chunk by chunk: a view of one must not reach a
+    # compiled kernel (NumPy warns that such views will stop being writeable)
+    own = [x.shape == out_shape for x in arrays]
     arrays = [np.atleast_1d(x) for x in np.broadcast_arrays(*arrays)]
     names = ["zeta"] + [f"alpha_{i + 1}" for i in range(len(alphas))]
     names += [f"beta_{j + 1}" for j in range(len(betas))] + ["tau"]
@@ -297,8 +301,8 @@ def stability_map(
     nb = structure.lowpass
     for start in range(0, size, chunk):
         sl = slice(start, min(start + chunk, size))
-        flat = [_gather(x, sl, shape) for x in arrays[:-1]]
-        flat.append(_gather(arrays[-1], sl, shape) if structure.delay else flat[0])
+        flat = [_gather(x, sl, shape, o) for x, o in zip(arrays[:-1], own, strict=False)]
+        flat.append(_gather(arrays[-1], sl, shape, own[-1]) if structure.delay else flat[0])
         p = Params(flat[0], tuple(flat[1 : 1 + na]), tuple(flat[1 + na : 1 + na + nb]), flat[-1])
         g, w, st, bad = gmax[sl], crit[sl], stable[sl], fb[sl]
         if not chunk_fn(structure, p, g, w, st, bad):  # in place, into the views
@@ -312,13 +316,13 @@ def stability_map(
                      stable.reshape(out_shape), fb.reshape(out_shape))
 
 
-def _gather(x: FloatArray, sl: slice, shape: tuple[int, ...]) -> FloatArray:
-    """The chunk ``sl`` of the flattened ``x``; a view if ``x`` is a full C-ordered array.
+def _gather(x: FloatArray, sl: slice, shape: tuple[int, ...], own: bool) -> FloatArray:
+    """The chunk ``sl`` of the flattened ``x``; a view if ``x`` is an input (``own``) in C order.
 
-    Broadcast inputs (zero strides) are gathered by index, so that a grid of 1-D axes
+    Broadcast inputs are gathered by index into new arrays, so that a grid of 1-D axes
     is never expanded to its full size.
     """
-    if x.flags.c_contiguous:
+    if own and x.flags.c_contiguous:
         return x.reshape(-1)[sl]
     if not any(x.strides):  # one value broadcast everywhere
         return np.full(sl.stop - sl.start, x.flat[0])
