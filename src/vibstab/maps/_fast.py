@@ -67,8 +67,21 @@ from ._solve import ROOT_RADIUS
 def kernel_for(s: ChainStructure) -> Callable[..., Any] | None:
     """The kernel of rational chain structure ``s``, or None if it has none.
 
-    None for a delay, for a chain with no odd level, or with more than three levels
-    (no closed form).
+    Parameters
+    ----------
+    s : ChainStructure
+        The chain.
+
+    Returns
+    -------
+    callable or None
+        :func:`fast_rational_kernel` of the structure; None for a delay, a chain with
+        no odd level, or one with more than three levels (no closed form).
+
+    Examples
+    --------
+    >>> kernel_for(ChainStructure("velocity", 4, 2)) is None  # degree 4
+    True
     """
     levels = s.levels_rational() if not s.delay else ()
     odd = s.odd_levels_rational() if not s.delay else ()
