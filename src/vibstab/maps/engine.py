@@ -335,7 +335,9 @@ _backend = backend
 
 def _fused_check(s: ChainStructure) -> bool:
     """Whether the compiled kernel of ``s`` checks its inputs itself (the SIMD one)."""
-    return not s.delay and bool(s.odd_levels_rational()) and len(s.levels_rational()) <= 3
+    from ._fast import kernel_for
+
+    return kernel_for(s) is not None
 
 
 def _numba_chunk(
@@ -368,11 +370,10 @@ def _numba_chunk(
     levels = s.levels_rational()
     mask = [int(q in odd) for q in levels]
     idx: np.ndarray | None = None
-    if len(levels) <= 3:  # closed forms: the SIMD kernel, the full one where it declines
-        from ._fast import kernel_for
+    from ._fast import kernel_for
 
-        kernel = kernel_for(s)
-        assert kernel is not None
+    kernel = kernel_for(s)  # closed forms (<= 3 levels): SIMD, the full kernel where declined
+    if kernel is not None:
         alphas = tuple(np.ascontiguousarray(a) for a in p.alphas) or (zeta,)
         betas = tuple(np.ascontiguousarray(b) for b in p.betas) or (zeta,)
         if not kernel(zeta, alphas, betas, gmax, crit, bad):  # bad: declined by it
