@@ -4,11 +4,12 @@
 numbers of filters, which levels are odd multiples of pi): the structure is frozen
 into the kernel as constants, so the loops over the filters unroll, every branch
 of the per-configuration body folds to a select, and LLVM [2]_ vectorises the loop over
-configurations (four doubles per AVX2 instruction on x86-64; ``fastmath`` allows only
-``contract``, i.e. fused multiply-adds, whose single rounding keeps every error bound
-below valid). Each compiled
-structure is cached on disk by numba (``cache=True``; closures are cached by the
-values of their constants), so the compilation is paid once per install.
+configurations (four doubles per AVX2 instruction on x86-64). No fast-math flag is
+set: fused multiply-adds measured no faster, and without them the kernel stays closer
+to the NumPy path where a root is ill-conditioned (up to 1.3e-12 against 2.8e-12 in
+``benchmarks/check_map_backends.py --n 15000``). Each compiled structure is cached on
+disk by numba (``cache=True``; closures are cached by the values of their constants),
+so the compilation is paid once per install.
 
 The algorithm is the polynomial route of :mod:`vibstab.maps._kernels` (which see
 for the error analysis) with a fixed amount of work per configuration, which is
@@ -225,7 +226,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
     for name, helper in (("horner", horner), ("certify", certify), ("roots", roots)):
         _stable_uuid(helper, f"vibstab.maps._fast:{name}:{key}")
 
-    @njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})  # type: ignore[misc,unused-ignore]
+    @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
     def kernel(zeta, al, be, gmax, crit, todo):  # type: ignore[no-untyped-def]
         valid = True  # every input finite and > 0 (the caller names the culprit if not)
         for i in range(zeta.shape[0]):
