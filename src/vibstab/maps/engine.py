@@ -225,7 +225,9 @@ def stability_map(
         Called with the number of configurations finished after each chunk.
     backend : {"auto", "numba", "numpy"}, optional
         Compiled kernels or NumPy (see :func:`~vibstab.maps.engine.backend`); both give
-        the same numbers to 1e-12 relative.
+        the same numbers to about 1e-12 relative (closer than 1e-13 unless a crossing
+        lies within about ``zeta`` of a lightly damped resonance, where both are
+        limited by the crossing polynomial's conditioning; ``docs/guide/maps.md``).
 
     Returns
     -------
