@@ -201,10 +201,14 @@ def test_simd_kernel_declines_and_the_full_kernel_answers(hard):
 
 
 @pytest.mark.parametrize("case", [("velocity", 2, 2), ("displacement", 4, 0),
-                                  ("acceleration", 1, 2), ("velocity", 0, 1)])
+                                  ("acceleration", 1, 2), ("acceleration", 4, 1)])
 def test_simd_kernel_against_the_scalar_engine(case):
-    # the exact scalar search (no polynomial, no closed form) on the same configurations
+    # the exact scalar search (no polynomial, no closed form) on the same configurations;
+    # the cubic's outer roots, a quadratic, and the cubic's middle root (deflation)
+    from vibstab.maps._fast import kernel_for
+
     s = ChainStructure(*case)
+    assert kernel_for(s) is not None  # these run on the SIMD kernel
     zeta, alphas, betas, _ = _sample(np.random.default_rng(77), s, 60)
     r = stability_map(s, zeta, alphas, betas, backend="numba")
     for i in range(zeta.size):

@@ -161,10 +161,10 @@ def _real_cubic_roots(
     The smallest root by Newton's method from ``u = 0``: to the left of the first
     root ``p > 0``, ``p' < 0`` and ``p'' > 0`` (``c_0 > 0``, three positive roots), so
     the iterates rise monotonically to it. Then deflation by that root (stable for the
-    smallest one) and the quadratic formula. The compiled kernel
-    (:mod:`vibstab.maps._fast`) starts instead from one Newton step at the root of the
-    quadratic part, which needs no loop. The results are only first guesses: the
-    caller refines and certifies each (:func:`certify_roots`).
+    smallest one) and the quadratic formula. The SIMD kernel (:mod:`vibstab.maps._fast`)
+    starts instead from the roots of the cubic's quadratic parts, which need no loop.
+    The results are only first guesses: the caller refines and certifies each
+    (:func:`certify_roots`).
     """
     u = np.zeros_like(c0)
     live = np.ones(u.shape, dtype=bool)
