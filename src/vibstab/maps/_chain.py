@@ -32,6 +32,8 @@ from .._results import DictResult
 from .._types import BASE_GAIN, BASE_ZEROS, GAIN_UNITS, QUANTITIES, FloatArray, Quantity
 from ..errors import ParameterError
 
+ROOT_RADIUS = 2.0**-40
+"""Relative radius (about 9.1e-13) of the bracket that certifies a polynomial root."""
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
 
@@ -197,10 +199,80 @@ def logmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
     return np.asarray(0.5 * np.log(sq))
 
 
-def sq_magnitude(s: ChainStructure, p: Params, u: FloatArray) -> FloatArray:
-    """``|L0|^2`` at ``u = w^2``, a product of positive factors (no cancellation)."""
-    re = 1.0 - u
-    sq = (s.k0 * s.k0) / (re * re + 4.0 * p.zeta * p.zeta * u)
+def _horner(c: list[FloatArray], x: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``p(x)`` and ``p'(x)`` of ``p = sum c_k x^k`` (``c`` lowest power first)."""
+    if not c:
+        return np.zeros_like(x), np.zeros_like(x)
+    v = c[-1] + np.zeros_like(x)
+    dv = np.zeros_like(x)
+    for ck in reversed(c[:-1]):
+        dv = dv * x + v
+        v = v * x + ck
+    return v, dv
+
+
+def sq_magnitude(
+    s: ChainStructure,
+    p: Params,
+    u: FloatArray,
+    c: list[FloatArray],
+    q: list[FloatArray],
+    r: list[FloatArray],
+) -> tuple[FloatArray, FloatArray]:
+    """``|L0|^2`` at a crossing ``u = w^2``, its distance to the resonance polished.
+
+    Parameters
+    ----------
+    s, p : ChainStructure, Params
+        The chain.
+    u : ndarray
+        Certified roots of the crossing polynomial ``c``.
+    c, q, r : list of ndarray
+        The crossing polynomial and ``F``'s two parts
+        (:func:`vibstab.maps._solve.crossing_polynomials`).
+
+    Returns
+    -------
+    (sq, u)
+        ``|L0|^2`` and the polished crossing.
+
+    Notes
+    -----
+    ``|L0|^2 = k0^2 u^nz prod(a_i^2 u / (1 + a_i^2 u)) prod(b_j^2 / (b_j^2 + u)) / |D|^2``
+    with ``|D|^2 = delta^2 + 4 zeta^2 u``, ``delta = 1 - u``: positive factors. Near a
+    lightly damped resonance ``|D|^2`` moves by ``2 du / |delta|`` relative for an
+    error ``du`` in the root: a root good to 10 ulps (the crossing polynomial's
+    expanded coefficients cancel there) gives 5e-13 at ``zeta = 1e-4``. So ``delta``
+    itself is refined, by one Newton step on the crossing polynomial in factored form:
+    with ``g(j w) = T_0[g](u) + j w T_1[g](u)`` for any polynomial ``g`` and
+    ``E = D F``,
+
+    ``p(u) = T_s[E](u) = delta Q(u) - 2 zeta u R(u)`` (``s = 0``) or
+    ``delta Q(u) + 2 zeta R(u)`` (``s = 1``),
+
+    with ``Q = T_s[F]`` and ``R = T_{1-s}[F]``. Evaluated so, ``p``'s rounding error
+    is relative to ``|delta Q|`` and ``2 zeta |R|``, both small near the resonance,
+    instead of to the expanded coefficients, and ``delta + p/p'`` carries relative
+    accuracy (``p'`` from the coefficients: only its first digits matter). The step
+    is taken only where it stays inside the root's certified bracket
+    (``ROOT_RADIUS``), and applied to ``u`` and ``delta`` separately: ``1 - delta``
+    would lose ``u``'s relative accuracy far below the resonance. Against mpmath the
+    error on the configurations of the hard sample where ``g_max`` is most sensitive
+    falls from 1.8e-12 to 1.7e-14 (``tests/test_map_accuracy.py``).
+    """
+    start = 0 if s.quarters_at_zero % 2 == 1 else 1
+    delta = 1.0 - u
+    qu, _ = _horner(q, u)
+    ru, _ = _horner(r, u)
+    pc, dp = _horner(c, u)
+    del pc
+    fac = -2.0 * p.zeta * u if start == 0 else 2.0 * p.zeta
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = (delta * qu + fac * ru) / dp
+    step = np.where(np.abs(step) <= ROOT_RADIUS * u, step, 0.0)
+    u = u - step  # each carries its own relative accuracy
+    delta = delta + step
+    sq = np.full_like(u, s.k0 * s.k0) / (delta * delta + 4.0 * p.zeta * p.zeta * u)
     if s.nz:
         sq = sq * u**s.nz
     for a in p.alphas:
@@ -209,7 +281,7 @@ def sq_magnitude(s: ChainStructure, p: Params, u: FloatArray) -> FloatArray:
     for b in p.betas:
         b2 = b * b
         sq = sq * (b2 / (b2 + u))
-    return np.asarray(sq)
+    return np.asarray(sq), np.asarray(u)
 
 
 def dlogmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:

@@ -5,11 +5,10 @@ numbers of filters, which levels are odd multiples of pi): the structure is froz
 into the kernel as constants, so the loops over the filters unroll, every branch
 of the per-configuration body folds to a select, and LLVM [2]_ vectorises the loop over
 configurations (four doubles per AVX2 instruction on x86-64). No fast-math flag is
-set: fused multiply-adds measured no faster, and without them the kernel stays closer
-to the NumPy path where a root is ill-conditioned (up to 1.3e-12 against 2.8e-12 in
-``benchmarks/check_map_backends.py --n 15000``). Each compiled structure is cached on
-disk by numba (``cache=True``; closures are cached by the values of their constants),
-so the compilation is paid once per install.
+set: fused multiply-adds measured no faster, and the kernel then rounds as the NumPy
+path does (the two agree to 1e-14 in ``benchmarks/check_map_backends.py --n 15000``).
+Each compiled structure is cached on disk by numba (``cache=True``; closures are
+cached by the values of their constants), so the compilation is paid once per install.
 
 The algorithm is the polynomial route of :mod:`vibstab.maps._kernels` (which see
 for the error analysis) with a fixed amount of work per configuration, which is
@@ -34,7 +33,14 @@ what vectorisation needs:
   rounding bound, as in :func:`vibstab.maps._kernels.rational_kernel`), with the sign
   below that its rank needs, and for the cubic's levels 0 and 2 disjoint brackets.
   The guesses only decide the speed: the certificate alone decides correctness.
-* ``g_max^2 = min_k |D_k|^2 / |N_k|^2``, a ratio of products of positive factors.
+* Each certified root is polished by one Newton step on the crossing polynomial in
+  factored form, ``p = (1 - u) T_s[F] -+ 2 zeta u^(1-s) T_(1-s)[F]``, applied to ``u``
+  and to ``delta = 1 - u`` separately, so that ``|D|^2 = delta^2 + 4 zeta^2 u`` keeps
+  its accuracy next to a lightly damped resonance
+  (:func:`vibstab.maps._chain.sq_magnitude` has the analysis).
+* ``g_max^2 = min_k |D_k|^2 |F_k|^2 / |N_k|^2``, a ratio of products of positive
+  factors. The coefficients come from ``F = prod(1 + a x) prod(b + x)``, built with
+  only its nonzero terms, and ``E = (1 + 2 zeta x + x^2) F``.
 
 A configuration whose roots are not certified (or whose products leave
 ``[1e-200, 1e200]``) is flagged in ``todo``; the caller computes it with
@@ -61,8 +67,7 @@ from typing import Any
 from numba import njit  # type: ignore[import-untyped,unused-ignore]
 
 from .._tolerances import EPS
-from ._chain import ChainStructure
-from ._solve import ROOT_RADIUS
+from ._chain import ROOT_RADIUS, ChainStructure
 
 
 def kernel_for(s: ChainStructure) -> Callable[..., Any] | None:
@@ -150,6 +155,9 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
            o0: int, o1: int, o2: int, nl: int) -> Callable[..., Any]:
     """Compile the kernel with the structure frozen in (see :func:`fast_rational_kernel`)."""
     ne = 3 + na + nb
+    n = na + nb  # degree of F
+    nq = (n - start) // 2 + 1 if n >= start else 0  # coefficients of T_start[F]
+    nr = (n - 1 + start) // 2 + 1 if n >= 1 - start else 0  # of T_(1-start)[F]
     err = 2.0 * (2 * nc + ne + 4) * EPS  # Horner's rounding bound (module docstring)
     pair = nl == 3 and o0 == 1
     # Newton steps per root: the closed forms of degrees 1-2 are accurate to a few
@@ -165,6 +173,16 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         if nc == 3:
             return (c2 * u + c1) * u + c0, 2.0 * c2 * u + c1
         return c1 * u + c0, c1
+
+    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    def horner4(h0, h1, h2, h3, nh, u):  # type: ignore[no-untyped-def]
+        if nh == 4:
+            return ((h3 * u + h2) * u + h1) * u + h0
+        if nh == 3:
+            return (h2 * u + h1) * u + h0
+        if nh == 2:
+            return h1 * u + h0
+        return h0 if nh == 1 else 0.0
 
     @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
     def certify(c0, c1, c2, c3, u, index):  # type: ignore[no-untyped-def]
@@ -223,7 +241,8 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         return u0, k0_, u1, k1_, u2, k2_
 
     key = f"{nz}/{k2!r}/{start}/{nc}/{na}/{nb}/{o0}{o1}{o2}/{nl}"
-    for name, helper in (("horner", horner), ("certify", certify), ("roots", roots)):
+    for name, helper in (("horner", horner), ("horner4", horner4), ("certify", certify),
+                         ("roots", roots)):
         _stable_uuid(helper, f"vibstab.maps._fast:{name}:{key}")
 
     @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
@@ -232,36 +251,73 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         for i in range(zeta.shape[0]):
             z = zeta[i]
             valid &= (z > 0.0) & (z < math.inf)
-            e0, e1, e2, e3, e4, e5, e6, e7 = 1.0, 2.0 * z, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0
-            for k in range(na):  # E(x) times (1 + a x)
+            # F(x) = prod(1 + a x) prod(b + x) (degree n), only its nonzero terms
+            f0, f1, f2, f3, f4, f5, f6 = 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            for k in range(na):  # times (1 + a x): degree k to k + 1
                 a = al[k][i]
                 valid &= (a > 0.0) & (a < math.inf)
-                e7 += a * e6
-                e6 += a * e5
-                e5 += a * e4
-                e4 += a * e3
-                e3 += a * e2
-                e2 += a * e1
-                e1 += a * e0
-            for k in range(nb):  # times (b + x)
+                if k >= 5:
+                    f6 += a * f5
+                if k >= 4:
+                    f5 += a * f4
+                if k >= 3:
+                    f4 += a * f3
+                if k >= 2:
+                    f3 += a * f2
+                if k >= 1:
+                    f2 += a * f1
+                f1 += a * f0
+            for k in range(nb):  # times (b + x): degree na + k to na + k + 1
                 b = be[k][i]
                 valid &= (b > 0.0) & (b < math.inf)
-                e7 = b * e7 + e6
-                e6 = b * e6 + e5
-                e5 = b * e5 + e4
-                e4 = b * e4 + e3
-                e3 = b * e3 + e2
-                e2 = b * e2 + e1
-                e1 = b * e1 + e0
-                e0 = b * e0
+                if na + k >= 5:
+                    f6 = b * f6 + f5
+                if na + k >= 4:
+                    f5 = b * f5 + f4
+                if na + k >= 3:
+                    f4 = b * f4 + f3
+                if na + k >= 2:
+                    f3 = b * f3 + f2
+                if na + k >= 1:
+                    f2 = b * f2 + f1
+                f1 = b * f1 + f0
+                f0 = b * f0
+            # E = (1 + 2 zeta x + x^2) F; the f_k above degree n (<= 6) are exact zeros
+            tz = 2.0 * z
             if start == 0:
-                c0, c1, c2, c3 = e0, -e2, e4, -e6
+                c0 = f0
+                c1 = -(f2 + tz * f1 + f0)
+                c2 = f4 + tz * f3 + f2
+                c3 = -(f6 + tz * f5 + f4)  # e6
+                q0, q1, q2, q3 = f0, -f2, f4, -f6  # F's parts T_0[F], T_1[F]
+                r0, r1, r2, r3 = f1, -f3, f5, 0.0
             else:
-                c0, c1, c2, c3 = e1, -e3, e5, -e7
+                c0 = tz * f0 + f1
+                c1 = -(f3 + tz * f2 + f1)
+                c2 = f5 + tz * f4 + f3
+                c3 = -(tz * f6 + f5)  # e7 (f7 = 0)
+                q0, q1, q2, q3 = f1, -f3, f5, 0.0
+                r0, r1, r2, r3 = f0, -f2, f4, -f6
             if nc < 4:
                 c3 = 0.0
             if nc < 3:
                 c2 = 0.0
+            # num = k0^2 u^(nz + na) prod a^2 prod b^2, and prod a = f_n, prod b = f_0
+            lead = f0
+            if n == 1:
+                lead *= f1
+            elif n == 2:
+                lead *= f2
+            elif n == 3:
+                lead *= f3
+            elif n == 4:
+                lead *= f4
+            elif n == 5:
+                lead *= f5
+            elif n == 6:
+                lead *= f6
+            pref = k2 * lead * lead
+            z2 = 4.0 * z * z
             u0, k0_, u1, k1_, u2, k2_ = roots(c0, c1, c2, c3)
             ok = True
             best = math.inf
@@ -272,19 +328,24 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
                     continue
                 u = u0 if lv == 0 else (u1 if lv == 1 else u2)
                 cert = k0_ if lv == 0 else (k1_ if lv == 1 else k2_)
-                re = 1.0 - u
-                num = k2
-                den = re * re + 4.0 * z * z * u
-                for _ in range(nz):
+                # delta = 1 - u polished on the factored crossing polynomial, inside the
+                # certified bracket (vibstab.maps._chain.sq_magnitude)
+                delta = 1.0 - u
+                qu = horner4(q0, q1, q2, q3, nq, u)
+                ru = horner4(r0, r1, r2, r3, nr, u)
+                _, dp = horner(c0, c1, c2, c3, u)
+                step = (delta * qu + (-tz * u if start == 0 else tz) * ru) / dp
+                step = step if abs(step) <= rr * u else 0.0
+                u = u - step  # each carries its own relative accuracy
+                delta = delta + step
+                den = delta * delta + z2 * u
+                num = pref
+                for _ in range(nz + na):
                     num *= u
                 for k in range(na):
-                    a2u = al[k][i] * al[k][i] * u
-                    num *= a2u
-                    den *= 1.0 + a2u
+                    den *= 1.0 + al[k][i] * al[k][i] * u
                 for k in range(nb):
-                    b2 = be[k][i] * be[k][i]
-                    num *= b2
-                    den *= b2 + u
+                    den *= be[k][i] * be[k][i] + u
                 cert = cert and 1e-200 < num < 1e200 and 1e-200 < den < 1e200
                 ok = ok and cert
                 sq = den / num  # g^2 at this crossing

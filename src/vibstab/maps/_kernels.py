@@ -44,7 +44,8 @@ from numba import njit  # type: ignore[import-untyped,unused-ignore]
 
 from .._tolerances import EPS
 from .._types import FloatArray
-from ._solve import CERTIFY_RAD, ROOT_RADIUS
+from ._chain import ROOT_RADIUS
+from ._solve import CERTIFY_RAD
 
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
@@ -213,10 +214,31 @@ def _certify(c, nc, u, index, err):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
-def _sq_mag_factors(nz, k0, zeta, al, be, i, u):  # type: ignore[no-untyped-def]
+def _polish(zeta, c, nc, q, nq, r, nr, start, u):  # type: ignore[no-untyped-def]
+    """``(u, 1 - u)`` at a certified root, refined on the factored crossing polynomial.
+
+    One Newton step, kept inside the certified bracket and applied to ``u`` and
+    ``delta = 1 - u`` separately: see :func:`vibstab.maps._chain.sq_magnitude`.
+    """
+    delta = 1.0 - u
+    qu = 0.0
+    for k in range(nq - 1, -1, -1):
+        qu = qu * u + q[k]
+    ru = 0.0
+    for k in range(nr - 1, -1, -1):
+        ru = ru * u + r[k]
+    _, dp = _horner(c, nc, u)
+    fac = -2.0 * zeta * u if start == 0 else 2.0 * zeta
+    step = (delta * qu + fac * ru) / dp
+    if not abs(step) <= ROOT_RADIUS * u:
+        step = 0.0
+    return u - step, delta + step
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _sq_mag_factors(nz, k0, zeta, al, be, i, u, delta):  # type: ignore[no-untyped-def]
     """``|L0|^2`` one factor at a time (the rare case where the products leave range)."""
-    re = 1.0 - u
-    sq = (k0 * k0) / (re * re + 4.0 * zeta * zeta * u)
+    sq = (k0 * k0) / (delta * delta + 4.0 * zeta * zeta * u)
     for _ in range(nz):
         sq *= u
     for k in range(al.shape[0]):
@@ -229,15 +251,14 @@ def _sq_mag_factors(nz, k0, zeta, al, be, i, u):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
-def _sq_mag(nz, k0, zeta, al, be, i, u):  # type: ignore[no-untyped-def]
-    """``|L0|^2`` at ``u = w^2``: a ratio of products of positive factors.
+def _sq_mag(nz, k0, zeta, al, be, i, u, delta):  # type: ignore[no-untyped-def]
+    """``|L0|^2`` at a crossing ``u = 1 - delta``: a ratio of products of positive factors.
 
     Each factor is at most about 1e32 in the parameter domain, but the products
     are checked: outside ``[1e-200, 1e200]`` the factors are taken one at a time.
     """
-    re = 1.0 - u
     num = k0 * k0
-    den = re * re + 4.0 * zeta * zeta * u
+    den = delta * delta + 4.0 * zeta * zeta * u
     for _ in range(nz):
         num *= u
     for k in range(al.shape[0]):
@@ -250,7 +271,7 @@ def _sq_mag(nz, k0, zeta, al, be, i, u):  # type: ignore[no-untyped-def]
         den *= b2 + u
     if 1e-200 < num < 1e200 and 1e-200 < den < 1e200:
         return num / den
-    return _sq_mag_factors(nz, k0, zeta, al, be, i, u)
+    return _sq_mag_factors(nz, k0, zeta, al, be, i, u, delta)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
@@ -299,18 +320,19 @@ def _roots(c, nc, est):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
-def _crossing_polynomial(z, al, be, i, start, nc, e, c):  # type: ignore[no-untyped-def]
-    """The crossing polynomial's ``nc`` coefficients into ``c`` (``e``: scratch).
+def _crossing_polynomial(z, al, be, i, start, nc, e, c, q, r):  # type: ignore[no-untyped-def]
+    """The crossing polynomial's ``nc`` coefficients into ``c``, ``F``'s parts into ``q``, ``r``.
 
-    ``E(x) = (x^2 + 2 zeta x + 1) prod(1 + a_i x) prod(b_j + x)`` into ``e``, then
-    ``c_k = (-1)^k e_{start + 2k}`` (the module docstring).
+    ``F(x) = prod(1 + a_i x) prod(b_j + x)`` into ``e``, then its parts
+    ``(-1)^k f_{start + 2k}`` into ``q`` and ``(-1)^k f_{1 - start + 2k}`` into ``r``,
+    ``E(x) = (x^2 + 2 zeta x + 1) F(x)`` into ``e`` and ``c_k = (-1)^k e_{start + 2k}``
+    (:func:`vibstab.maps._solve.crossing_polynomials`). Returns the numbers of
+    coefficients of ``q`` and ``r``.
     """
     na = al.shape[0]
     nb = be.shape[0]
     e[0] = 1.0
-    e[1] = 2.0 * z
-    e[2] = 1.0
-    m = 3
+    m = 1
     for k in range(na):  # times (1 + a x)
         a = al[k, i]
         e[m] = a * e[m - 1]
@@ -324,8 +346,27 @@ def _crossing_polynomial(z, al, be, i, start, nc, e, c):  # type: ignore[no-unty
             e[j] = b * e[j] + e[j - 1]
         e[0] = b * e[0]
         m += 1
+    nq = 0
+    for j in range(start, m, 2):
+        q[nq] = e[j] if nq % 2 == 0 else -e[j]
+        nq += 1
+    nr = 0
+    for j in range(1 - start, m, 2):
+        r[nr] = e[j] if nr % 2 == 0 else -e[j]
+        nr += 1
+    # times (1 + 2 zeta x + x^2), from the top: e_j = f_j + 2 zeta f_{j-1} + f_{j-2}
+    two_z = 2.0 * z
+    e[m + 1] = e[m - 1]
+    e[m] = two_z * e[m - 1] + (e[m - 2] if m >= 2 else 0.0)
+    for j in range(m - 1, 1, -1):
+        e[j] = e[j] + two_z * e[j - 1] + e[j - 2]
+    if m >= 2:
+        e[1] = e[1] + two_z * e[0]
+    else:
+        e[1] = two_z * e[0]
     for k in range(nc):
         c[k] = e[start + 2 * k] if k % 2 == 0 else -e[start + 2 * k]
+    return nq, nr
 
 
 @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
@@ -345,6 +386,8 @@ def rational_kernel(  # type: ignore[no-untyped-def]
     ne = 3 + na + nb
     e = np.empty(ne)
     c = np.empty(ne)
+    q = np.empty(ne)
+    r = np.empty(ne)
     est = np.empty(4)
     uu = np.empty(4)
     okk = np.zeros(4, dtype=np.bool_)
@@ -356,7 +399,7 @@ def rational_kernel(  # type: ignore[no-untyped-def]
     pair = nc - 1 == 3 and odd_mask[0] == 1  # cubic with odd levels 0 and 2
     for i in range(n):
         z = zeta[i]
-        _crossing_polynomial(z, al, be, i, start, nc, e, c)
+        nq, nr = _crossing_polynomial(z, al, be, i, start, nc, e, c, q, r)
         if closed:
             _roots(c, nc, est)
             for lv in range(n_levels):
@@ -375,8 +418,9 @@ def rational_kernel(  # type: ignore[no-untyped-def]
             if odd_mask[lv] == 0:
                 continue
             if closed and okk[lv]:  # certified on the polynomial
-                sq = _sq_mag(nz, k0, z, al, be, i, uu[lv])
-                w = math.sqrt(uu[lv])
+                u, delta = _polish(z, c, nc, q, nq, r, nr, start, uu[lv])
+                sq = _sq_mag(nz, k0, z, al, be, i, u, delta)
+                w = math.sqrt(u)
             else:  # the phase route, as on the NumPy path
                 level = quarters[lv] * _HALF_PI
                 w, g, d, ok = _generic_level(a_rad, z, al, be, i, level,
@@ -451,12 +495,14 @@ def delay_kernel(  # type: ignore[no-untyped-def]
     closed = 2 <= nc <= 4
     e = np.empty(ne)
     c = np.empty(ne)
+    qs = np.empty(ne)  # the parts of F (unused here)
+    rs = np.empty(ne)
     est = np.full(4, math.nan)
     for i in range(n):
         z = zeta[i]
         t = tau[i]
         if closed:
-            _crossing_polynomial(z, al, be, i, start, nc, e, c)
+            _crossing_polynomial(z, al, be, i, start, nc, e, c, qs, rs)
             _roots(c, nc, est)
         best = math.log(m_inf) if m_inf > 0.0 else -math.inf
         w_best = math.inf if m_inf > 0.0 else math.nan

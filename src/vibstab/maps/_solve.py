@@ -32,7 +32,7 @@ import numpy as np
 
 from .._tolerances import EPS
 from .._types import FloatArray
-from ._chain import ChainStructure, Params, dphase, phase
+from ._chain import ROOT_RADIUS, ChainStructure, Params, dphase, phase
 
 _HALF_PI = 0.5 * math.pi
 _EPS = EPS  # the engine's machine epsilon (vibstab._tolerances)
@@ -45,6 +45,59 @@ def _tolerance(w: FloatArray, rate: FloatArray) -> FloatArray:
     return np.asarray(np.maximum(CERTIFY_RAD, 16.0 * _EPS * w * np.abs(rate)))
 
 
+def filter_polynomial(p: Params) -> list[FloatArray]:
+    """Coefficients (lowest power first) of ``F(x) = prod(1 + a_i x) prod(b_j + x)``.
+
+    All are sums of positive products, computed without cancellation.
+    """
+    f: list[FloatArray] = [np.ones_like(p.zeta)]
+    for a in p.alphas:  # times (1 + a x)
+        f = [f[0]] + [f[k] + a * f[k - 1] for k in range(1, len(f))] + [a * f[-1]]
+    for b in p.betas:  # times (b + x)
+        f = [b * f[0]] + [b * f[k] + f[k - 1] for k in range(1, len(f))] + [f[-1]]
+    return f
+
+
+def crossing_polynomials(
+    s: ChainStructure, p: Params
+) -> tuple[list[FloatArray], list[FloatArray], list[FloatArray]]:
+    """The crossing polynomial and the two parts of ``F``, coefficients lowest power first.
+
+    Returns
+    -------
+    (c, q, r)
+        ``c``: the crossing polynomial ``T_s[E]`` in ``u = w^2`` (see
+        :func:`u_polynomial`); ``q = T_s[F]`` and ``r = T_{1-s}[F]``, where
+        ``T_t[g](u) = sum_k (-1)^k g_{t+2k} u^k`` (so that
+        ``g(j w) = T_0[g](u) + j w T_1[g](u)``), ``F`` is
+        :func:`filter_polynomial` and ``s`` is 0 for odd ``A``, 1 for even ``A``.
+        :func:`vibstab.maps._chain.sq_magnitude` needs ``q`` and ``r`` to polish a
+        crossing close to the resonance.
+
+    Notes
+    -----
+    ``E(x) = (x^2 + 2 zeta x + 1) F(x)``, so ``e_k = f_k + 2 zeta f_{k-1} + f_{k-2}``:
+    sums of positive terms, like the ``f_k``.
+    """
+    f = filter_polynomial(p)
+    n = len(f)
+    two_z = 2.0 * p.zeta
+    e: list[FloatArray] = []
+    for k in range(n + 2):
+        ek = f[k] if k < n else np.zeros_like(p.zeta)
+        if 1 <= k <= n:
+            ek = ek + two_z * f[k - 1]
+        if k >= 2:
+            ek = ek + f[k - 2]
+        e.append(ek)
+    start = 0 if s.quarters_at_zero % 2 == 1 else 1
+
+    def part(g: list[FloatArray], t: int) -> list[FloatArray]:
+        return [g[i] if k % 2 == 0 else -g[i] for k, i in enumerate(range(t, len(g), 2))]
+
+    return part(e, start), part(f, start), part(f, 1 - start)
+
+
 def u_polynomial(s: ChainStructure, p: Params) -> list[FloatArray]:
     """Coefficients (lowest power first) of the crossing polynomial in ``u = w^2``.
 
@@ -54,16 +107,10 @@ def u_polynomial(s: ChainStructure, p: Params) -> list[FloatArray]:
     ``E(x) = (x^2 + 2 zeta x + 1) prod(1 + a_i x) prod(b_j + x)``. ``L0`` is real iff
     ``Im[j^A conj E] = 0``: ``Re E = sum_k (-1)^k e_{2k} u^k = 0`` for odd ``A`` and
     ``Im E / w = sum_k (-1)^k e_{2k+1} u^k = 0`` for even ``A``. Every ``e_k`` is a
-    sum of positive products, computed without cancellation.
+    sum of positive products, computed without cancellation
+    (:func:`crossing_polynomials`).
     """
-    one = np.ones_like(p.zeta)
-    e: list[FloatArray] = [one, 2.0 * p.zeta, one]
-    for a in p.alphas:  # times (1 + a x)
-        e = [e[0]] + [e[k] + a * e[k - 1] for k in range(1, len(e))] + [a * e[-1]]
-    for b in p.betas:  # times (b + x)
-        e = [b * e[0]] + [b * e[k] + e[k - 1] for k in range(1, len(e))] + [e[-1]]
-    start = 0 if s.quarters_at_zero % 2 == 1 else 1
-    return [e[i] if k % 2 == 0 else -e[i] for k, i in enumerate(range(start, len(e), 2))]
+    return crossing_polynomials(s, p)[0]
 
 
 def rational_roots(
@@ -97,8 +144,6 @@ def rational_roots(
     return None
 
 
-ROOT_RADIUS = 2.0**-40
-"""Relative radius (about 9.1e-13) of the bracket that certifies a polynomial root."""
 
 
 def certify_roots(

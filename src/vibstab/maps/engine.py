@@ -22,6 +22,7 @@ from .._results import SKIP, DictResult
 from .._types import FloatArray
 from ..errors import ParameterError
 from ._chain import (
+    ROOT_RADIUS,
     ChainStructure,
     Params,
     dlogmag,
@@ -31,11 +32,10 @@ from ._chain import (
     sq_magnitude,
 )
 from ._solve import (
-    ROOT_RADIUS,
     bracketed_newton,
     certify_roots,
+    crossing_polynomials,
     rational_roots,
-    u_polynomial,
 )
 
 _HALF_PI = 0.5 * math.pi
@@ -430,7 +430,7 @@ def _rational_chunk(
     best = np.full(n, -np.inf)
     crit = np.full(n, np.nan)
     bad = np.zeros(n, dtype=bool)
-    coeffs = u_polynomial(s, p)
+    coeffs, q_part, r_part = crossing_polynomials(s, p)
     est = rational_roots(s, p, coeffs)
     roots: dict[int, tuple[FloatArray, np.ndarray]] = {}
     if est is not None:  # certified on the polynomial, as in the compiled kernel
@@ -447,8 +447,9 @@ def _rational_chunk(
             continue
         if est is not None:
             u, ok = roots[i]
+            sq, u = sq_magnitude(s, p, u, coeffs, q_part, r_part)
             with np.errstate(invalid="ignore", divide="ignore"):
-                logm = 0.5 * np.log(sq_magnitude(s, p, u))
+                logm = 0.5 * np.log(sq)
                 w = np.sqrt(u)
             retry = np.flatnonzero(~ok)
             if retry.size:  # closed form too inaccurate here: bracket on the phase instead

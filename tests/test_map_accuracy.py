@@ -1,0 +1,104 @@
+"""Map answers against mpmath where they are hardest: crossings near a lightly damped resonance.
+
+Within a few tens of ``zeta`` of the resonance, ``|L0|`` moves by about ``1/|1 - w^2|``
+relative per unit relative error of the crossing, so a root good to a few ulps, taken
+as it is, gives ``g_max`` to 1e-12 only (zeta = 1e-4). The map paths polish
+``1 - w^2`` on the factored crossing polynomial (``vibstab.maps._chain.sq_magnitude``);
+these tests hold both backends to 5e-14 of a 40-digit solution of ``Im L0 = 0``, on
+the configurations of each family's hard sample where ``g_max`` is most sensitive to
+the crossing. Before the polish the same configurations were off by up to 1.8e-12.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+from test_vectorised_engine import _sample
+from vibstab.maps import ChainStructure, stability_map
+
+TOL = 5e-14
+
+BACKENDS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
+
+# polynomial route: quadratic and cubic crossing polynomials of every parity (all on
+# SIMD kernels under numba); degree 4 (the phase route); delays (bracketed Newton)
+FAMILIES = [
+    ("velocity", 2, 2, False), ("acceleration", 3, 1, False), ("displacement", 4, 1, False),
+    ("velocity", 3, 0, False), ("displacement", 2, 1, False), ("velocity", 0, 2, False),
+    ("acceleration", 1, 0, False), ("velocity", 4, 2, False), ("velocity", 2, 0, True),
+    ("acceleration", 1, 1, True),
+]
+
+
+def _loop(s: ChainStructure, zeta: float, alphas: list[float], betas: list[float],
+          tau: float | None):
+    """``L0(j w)`` at 40 digits (the normalised loop of ``vibstab.maps._chain``)."""
+    z = mp.mpf(zeta)
+    a = [mp.mpf(x) for x in alphas]
+    b = [mp.mpf(x) for x in betas]
+    k = mp.mpf(s.k0) * mp.fprod(a) * mp.fprod(b)
+    n_zeros = s.nz + len(a)
+
+    def loop(w):
+        x = mp.mpc(0, w)
+        e = (x * x + 2 * z * x + 1) * mp.fprod(1 + ai * x for ai in a) * mp.fprod(
+            bj + x for bj in b)
+        out = k * x**n_zeros / e
+        return out * mp.expj(-2 * mp.pi * mp.mpf(tau) * w) if tau else out
+
+    return loop
+
+
+def _reference(loop, w0: float) -> mp.mpf:
+    """``g_max = 1/|L0|`` at the crossing next to ``w0``, solved at 40 digits."""
+    with mp.workdps(40):
+        w0 = mp.mpf(w0)
+        w = mp.findroot(lambda v: mp.im(loop(v)), (w0 * (1 - mp.mpf(10)**-9),
+                                                    w0 * (1 + mp.mpf(10)**-9)), solver="secant")
+        assert abs(w / w0 - 1) < 1e-8 and mp.re(loop(w)) < 0  # the same crossing, negative
+        return 1 / abs(loop(w))
+
+
+def _hardest(s: ChainStructure, n: int, k: int):
+    """The sample, and ``k`` configurations where g is most sensitive plus ``k`` drawn
+    among those with ``|1 - w^2| / |D|^2 > 30`` (the crossing within ~30 zeta)."""
+    args = _sample(np.random.default_rng(11), s, n)
+    r = stability_map(s, *args, backend="numpy")
+    fin = np.flatnonzero(np.isfinite(r.max_gain) & np.isfinite(r.critical_frequency))
+    w = r.critical_frequency[fin]
+    d = 1.0 - w * w
+    sens = np.abs(d) / (d * d + 4.0 * args[0][fin] ** 2 * w * w)
+    pool = fin[sens > 30.0]
+    drawn = np.random.default_rng(12).choice(pool, min(k, pool.size), replace=False)
+    return args, r, sorted({*fin[np.argsort(-sens)[:k]].tolist(), *drawn.tolist()})
+
+
+@functools.cache
+def _case(family: tuple[str, int, int, bool]):
+    """The family's hardest configurations and their 40-digit ``g_max``."""
+    f, hp, lp, delay = family
+    s = ChainStructure(f, hp, lp, delay)
+    args, ref_map, idx = _hardest(s, 3000 if not delay else 600, 8)
+    zeta, alphas, betas, tau = args
+    refs = {}
+    for i in idx:
+        loop = _loop(s, zeta[i], [a[i] for a in alphas], [b[i] for b in betas],
+                     None if tau is None else tau[i])
+        refs[i] = _reference(loop, ref_map.critical_frequency[i])
+    return s, args, refs
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("family", FAMILIES, ids=lambda f: "-".join(map(str, f)))
+def test_near_resonance_crossings_against_mpmath(family, backend):
+    s, args, refs = _case(family)
+    assert len(refs) >= 8
+    r = stability_map(s, *args, backend=backend)
+    errors = {i: abs(float(r.max_gain[i] / ref - 1)) for i, ref in refs.items()}
+    worst = max(errors, key=errors.__getitem__)
+    assert errors[worst] < TOL, (worst, errors[worst])
