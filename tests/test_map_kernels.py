@@ -187,7 +187,7 @@ def test_simd_kernel_declines_and_the_full_kernel_answers(hard):
     g, w, todo = np.empty(2), np.empty(2), np.empty(2, dtype=bool)
     kernel = kernel_for(s)
     assert kernel is not None
-    assert kernel(zeta, tuple(alphas), tuple(betas) or (zeta,), g, w, todo)
+    assert kernel(zeta, tuple(alphas), tuple(betas) or (zeta,), g, w, todo) == 1
     assert todo[0] and not todo[1]  # declined: handed to the full kernel
     r = stability_map(s, zeta, alphas, betas, backend="numba")
     ref = stability_map(s, zeta, alphas, betas, backend="numpy")

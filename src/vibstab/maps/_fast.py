@@ -128,10 +128,11 @@ def fast_rational_kernel(
     Returns
     -------
     callable
-        ``kernel(zeta, alphas, betas, gmax, crit, todo) -> valid``: 1-D float arrays,
+        ``kernel(zeta, alphas, betas, gmax, crit, todo) -> declined``: 1-D float arrays,
         tuples of them (one array per filter; pass any one-array tuple when there is
         no filter of a kind), and outputs written in place (``todo`` boolean).
-        ``valid`` is False if any input is not finite and > 0 (outputs then undefined).
+        ``declined`` counts the configurations flagged in ``todo``; it is -1 if any
+        input is not finite and > 0 (outputs then undefined).
     """
     if not 2 <= nc <= 4 or n_levels != nc - 1:
         raise ValueError(f"closed forms need 1 to 3 levels (nc={nc}, n_levels={n_levels})")
@@ -185,18 +186,27 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         return h0 if nh == 1 else 0.0
 
     @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
-    def certify(c0, c1, c2, c3, u, index):  # type: ignore[no-untyped-def]
-        x = u
-        for _ in range(steps - 1):
-            p, dp = horner(c0, c1, c2, c3, x)
-            x = x - p / dp
-        p, dp = horner(c0, c1, c2, c3, x)
-        st = p / dp
+    def factored(parts, x, dx):  # type: ignore[no-untyped-def]
+        """``p(x)`` as ``dx T_s[F](x) -+ 2 zeta x^(1-s) T_(1-s)[F](x)``, ``dx = 1 - x``.
+
+        Its rounding error is relative to those two terms, which are small near the
+        resonance, so the Newton step it gives keeps ``delta = 1 - u`` accurate there
+        (:func:`vibstab.maps._chain.sq_magnitude`).
+        """
+        q0, q1, q2, q3, r0, r1, r2, r3, tz = parts
+        return (dx * horner4(q0, q1, q2, q3, nq, x)
+                + (-tz * x if start == 0 else tz) * horner4(r0, r1, r2, r3, nr, x))
+
+    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    def check(c0, c1, c2, c3, x, dx, st, dp, index):  # type: ignore[no-untyped-def]
+        """``(u, 1 - u, ok)`` after the last Newton step ``st`` from ``x``, certified."""
         u2 = x - st
+        d2 = dx + st  # each carries its own relative accuracy
         # Newton-Kantorovich: the last step leaves an error of about |p''| st^2 / (2 |p'|);
-        # |p''| <= curv between x, u2 and the root (within about |st| of x)
+        # |p''| <= curv between x, u2 and the root (within about |st| of x). It must be
+        # below an ulp of u2 and of delta (whose accuracy |D|^2 needs near the resonance)
         curv = abs(6.0 * c3) * (max(x, u2) + abs(st)) + abs(2.0 * c2)
-        done = curv * st * st <= 2.0 * eps * u2 * abs(dp)
+        done = curv * st * st <= 2.0 * eps * min(u2, abs(d2)) * abs(dp)
         fine = u2 > 0.0 and u2 < math.inf  # False for NaN
         # Horner's bound err * sum |c_k| v^k at both ends v = u2 (1 -+ rr): the sum grows
         # with v, and (1 + rr)^3 < 1 + 4 rr. The index-th root needs the sign
@@ -206,48 +216,62 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         below, _ = horner(c0, c1, c2, c3, u2 * (1.0 - rr))
         above, _ = horner(c0, c1, c2, c3, u2 * (1.0 + rr))
         want = 1.0 if index % 2 == 0 else -1.0
-        return u2, done and fine and want * below > bound and -want * above > bound
+        return u2, d2, done and fine and want * below > bound and -want * above > bound
 
     @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
-    def roots(c0, c1, c2, c3):  # type: ignore[no-untyped-def]
-        """The certified roots (ascending) that the odd levels need: ``(u, ok)`` x 3."""
+    def certify(c0, c1, c2, c3, parts, u, index):  # type: ignore[no-untyped-def]
+        """``(u, 1 - u, ok)``: the root refined, its distance to the resonance, certified."""
+        x = u
+        for _ in range(steps - 1):
+            p, dp = horner(c0, c1, c2, c3, x)
+            x = x - p / dp
+        _, dp = horner(c0, c1, c2, c3, x)  # the last step on the factored p
+        dx = 1.0 - x
+        return check(c0, c1, c2, c3, x, dx, factored(parts, x, dx) / dp, dp, index)
+
+    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    def roots(c0, c1, c2, c3, parts):  # type: ignore[no-untyped-def]
+        """The certified roots (ascending) that the odd levels need: ``(u, delta, ok)`` x 3."""
         nan = math.nan
+        no = (nan, nan, False)
         if nc == 2:
-            u0, k0_ = certify(c0, c1, c2, c3, -c0 / c1, 0)
-            return u0, k0_, nan, False, nan, False
+            return certify(c0, c1, c2, c3, parts, -c0 / c1, 0), no, no
         q = 0.5 * (math.sqrt(c1 * c1 - 4.0 * c0 * c2) - c1)  # c1 < 0: q > 0
         if nc == 3:
-            u0, k0_ = certify(c0, c1, c2, c3, c0 / q, 0) if o0 else (nan, False)
-            u1, k1_ = certify(c0, c1, c2, c3, q / c2, 1) if o1 else (nan, False)
-            return u0, k0_, u1, k1_, nan, False
+            r0 = certify(c0, c1, c2, c3, parts, c0 / q, 0) if o0 else no
+            r1 = certify(c0, c1, c2, c3, parts, q / c2, 1) if o1 else no
+            return r0, r1, no
         # cubic: the smallest root from the smaller root c0/q of c0 + c1 u + c2 u^2,
-        # the largest from the larger root of c1 + c2 u + c3 u^2 (independent, so the
-        # two run side by side), the middle one by deflating p by the smallest
-        u0, k0_ = certify(c0, c1, c2, c3, c0 / q, 0)
+        # the largest from the larger root of c1 + c2 u + c3 u^2 (c2 > 0 > c3;
+        # independent, so the two run side by side), the middle one by deflating p by
+        # the smallest
+        r0 = certify(c0, c1, c2, c3, parts, c0 / q, 0)
+        u0 = r0[0]
         if o1:
             q1 = c2 + u0 * c3  # deflated: c3 u^2 + q1 u + q0, with q1 > 0 > c3
             q0 = c1 + u0 * q1
-            u1, k1_ = certify(c0, c1, c2, c3, q0 / (-0.5 * (q1 + math.sqrt(
+            r1 = certify(c0, c1, c2, c3, parts, q0 / (-0.5 * (q1 + math.sqrt(
                 q1 * q1 - 4.0 * q0 * c3))), 1)
         else:
-            u1, k1_ = nan, False
+            r1 = no
         if o2:
-            u2, k2_ = certify(c0, c1, c2, c3, -0.5 * (c2 + math.sqrt(
-                c2 * c2 - 4.0 * c1 * c3)) / c3, 2)  # c2 > 0 > c3
+            r2 = certify(c0, c1, c2, c3, parts, -0.5 * (c2 + math.sqrt(
+                c2 * c2 - 4.0 * c1 * c3)) / c3, 2)
+            if pair:  # levels 0 and 2 are both falling: their brackets must be disjoint
+                r2 = (r2[0], r2[1], r2[2] and u0 * (1.0 + rr) < r2[0] * (1.0 - rr))
         else:
-            u2, k2_ = nan, False
-        if pair:  # levels 0 and 2 are both falling: their brackets must be disjoint
-            k2_ = k2_ and u0 * (1.0 + rr) < u2 * (1.0 - rr)
-        return u0, k0_, u1, k1_, u2, k2_
+            r2 = no
+        return r0, r1, r2
 
     key = f"{nz}/{k2!r}/{start}/{nc}/{na}/{nb}/{o0}{o1}{o2}/{nl}"
-    for name, helper in (("horner", horner), ("horner4", horner4), ("certify", certify),
-                         ("roots", roots)):
+    for name, helper in (("horner", horner), ("horner4", horner4), ("factored", factored),
+                         ("check", check), ("certify", certify), ("roots", roots)):
         _stable_uuid(helper, f"vibstab.maps._fast:{name}:{key}")
 
     @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
     def kernel(zeta, al, be, gmax, crit, todo):  # type: ignore[no-untyped-def]
         valid = True  # every input finite and > 0 (the caller names the culprit if not)
+        declined = 0
         for i in range(zeta.shape[0]):
             z = zeta[i]
             valid &= (z > 0.0) & (z < math.inf)
@@ -318,7 +342,8 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
                 lead *= f6
             pref = k2 * lead * lead
             z2 = 4.0 * z * z
-            u0, k0_, u1, k1_, u2, k2_ = roots(c0, c1, c2, c3)
+            parts = (q0, q1, q2, q3, r0, r1, r2, r3, tz)
+            res0, res1, res2 = roots(c0, c1, c2, c3, parts)
             ok = True
             best = math.inf
             u_best = math.nan
@@ -326,18 +351,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
                 if lv >= nl or (lv == 0 and o0 == 0) or (lv == 1 and o1 == 0) or (
                         lv == 2 and o2 == 0):
                     continue
-                u = u0 if lv == 0 else (u1 if lv == 1 else u2)
-                cert = k0_ if lv == 0 else (k1_ if lv == 1 else k2_)
-                # delta = 1 - u polished on the factored crossing polynomial, inside the
-                # certified bracket (vibstab.maps._chain.sq_magnitude)
-                delta = 1.0 - u
-                qu = horner4(q0, q1, q2, q3, nq, u)
-                ru = horner4(r0, r1, r2, r3, nr, u)
-                _, dp = horner(c0, c1, c2, c3, u)
-                step = (delta * qu + (-tz * u if start == 0 else tz) * ru) / dp
-                step = step if abs(step) <= rr * u else 0.0
-                u = u - step  # each carries its own relative accuracy
-                delta = delta + step
+                u, delta, cert = res0 if lv == 0 else (res1 if lv == 1 else res2)
                 den = delta * delta + z2 * u
                 num = pref
                 for _ in range(nz + na):
@@ -353,8 +367,9 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
                 best = sq if better else best
                 u_best = u if better else u_best
             todo[i] = not ok
+            declined += not ok
             gmax[i] = math.sqrt(best)
             crit[i] = math.sqrt(u_best)
-        return valid
+        return declined if valid else -1
 
     return kernel

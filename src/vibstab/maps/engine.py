@@ -297,8 +297,9 @@ def stability_map(
         chunk = NUMBA_CHUNK if compiled else DEFAULT_CHUNK
     gmax = np.empty(size)
     crit = np.empty(size)
-    stable = np.empty(size, dtype=bool)
-    fb = np.empty(size, dtype=bool)
+    # zeroed (untouched pages from the system): the chunks write only what is True
+    stable = np.zeros(size, dtype=bool)
+    fb = np.zeros(size, dtype=bool)
     na = structure.highpass
     nb = structure.lowpass
     for start in range(0, size, chunk):
@@ -307,10 +308,11 @@ def stability_map(
         flat.append(_gather(arrays[-1], sl, shape, own[-1]) if structure.delay else flat[0])
         p = Params(flat[0], tuple(flat[1 : 1 + na]), tuple(flat[1 + na : 1 + na + nb]), flat[-1])
         g, w, st, bad = gmax[sl], crit[sl], stable[sl], fb[sl]
-        if not chunk_fn(structure, p, g, w, st, bad):  # in place, into the views
+        n_bad = chunk_fn(structure, p, g, w, st, bad)  # in place, into the views
+        if n_bad < 0:
             for name, x in checked:  # the kernel found a bad input: name it
                 _check(name, x)
-        if bad.any():
+        if n_bad:
             _scalar_fill(structure, p.take(np.flatnonzero(bad)), g, w, st, bad)
         if progress is not None:
             progress(sl.stop - sl.start)
@@ -345,30 +347,29 @@ def _fused_check(s: ChainStructure) -> bool:
 def _numba_chunk(
     s: ChainStructure, p: Params, gmax: FloatArray, crit: FloatArray, stable: np.ndarray,
     bad: np.ndarray,
-) -> bool:
+) -> int:
     """The compiled kernels (:mod:`~vibstab.maps._fast`, :mod:`~vibstab.maps._kernels`).
 
     Writes the max gain, critical frequency, stable-for-all and needs-fallback flags
-    of one chunk into the given (contiguous) views. Returns False if the kernel
-    found an input not finite and > 0 (where :func:`_fused_check`; the caller checks
-    the inputs first otherwise).
+    of one chunk into the given (contiguous) views; ``stable`` and ``bad`` arrive
+    False. Returns the number of configurations left for the scalar engine (``bad``),
+    or -1 if the kernel found an input not finite and > 0 (where
+    :func:`_fused_check`; the caller checks the inputs first otherwise).
     """
     from . import _kernels as kn
 
     n = p.zeta.size
-    stable[:] = False
-    bad[:] = False
     zeta = np.ascontiguousarray(p.zeta)
     if s.delay:
         kn.delay_kernel(s.nz, s.k0, s.quarters_at_zero, s.quarters_at_infinity,
                         s.first_odd_level(), s.magnitude_at_infinity, MAX_DELAY_CROSSINGS,
                         zeta, kn.as_rows(p.alphas, n), kn.as_rows(p.betas, n),
                         np.ascontiguousarray(p.tau), gmax, crit, bad)
-        return True
+        return int(np.count_nonzero(bad))
     odd = s.odd_levels_rational()
     if not odd:
         gmax[:], crit[:], stable[:] = np.inf, np.nan, True
-        return True
+        return 0
     levels = s.levels_rational()
     mask = [int(q in odd) for q in levels]
     idx: np.ndarray | None = None
@@ -378,11 +379,10 @@ def _numba_chunk(
     if kernel is not None:
         alphas = tuple(np.ascontiguousarray(a) for a in p.alphas) or (zeta,)
         betas = tuple(np.ascontiguousarray(b) for b in p.betas) or (zeta,)
-        if not kernel(zeta, alphas, betas, gmax, crit, bad):  # bad: declined by it
-            return False
+        declined = int(kernel(zeta, alphas, betas, gmax, crit, bad))  # bad: declined by it
+        if declined <= 0:
+            return declined  # all answered, or -1: a bad input
         idx = np.flatnonzero(bad)
-        if idx.size == 0:
-            return True
     q = p if idx is None else p.take(idx)
     m = q.zeta.size
     g, w, b = np.empty(m), np.empty(m), np.zeros(m, dtype=np.bool_)
@@ -393,16 +393,19 @@ def _numba_chunk(
         gmax[:], crit[:], bad[:] = g, w, b
     else:
         gmax[idx], crit[idx], bad[idx] = g, w, b
-    return True
+    return int(np.count_nonzero(b))
 
 
 def _numpy_chunk(
     s: ChainStructure, p: Params, gmax: FloatArray, crit: FloatArray, stable: np.ndarray,
     bad: np.ndarray,
-) -> bool:
-    """:func:`_chunk` written into the given views (inputs checked by the caller)."""
+) -> int:
+    """:func:`_chunk` written into the given views (inputs checked by the caller).
+
+    Returns the number of configurations left for the scalar engine.
+    """
     gmax[:], crit[:], stable[:], bad[:] = _chunk(s, p)
-    return True
+    return int(np.count_nonzero(bad))
 
 
 def _chunk(s: ChainStructure, p: Params) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
