@@ -225,9 +225,10 @@ def stability_map(
         Called with the number of configurations finished after each chunk.
     backend : {"auto", "numba", "numpy"}, optional
         Compiled kernels or NumPy (see :func:`~vibstab.maps.engine.backend`); both give
-        the same numbers to about 1e-12 relative (closer than 1e-13 unless a crossing
-        lies within about ``zeta`` of a lightly damped resonance, where both are
-        limited by the crossing polynomial's conditioning; ``docs/guide/maps.md``).
+        the same numbers: on a hard sample (``zeta`` down to 1e-4, ``alpha`` up to 1e4)
+        to 1e-14 relative for rational chains and 3.1e-13 with a delay, and both are
+        within 5e-14 of mpmath where ``g_max`` is most sensitive to the crossing
+        (``docs/guide/maps.md``).
 
     Returns
     -------
