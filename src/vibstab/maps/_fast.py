@@ -161,8 +161,8 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
     nr = (n - 1 + start) // 2 + 1 if n >= 1 - start else 0  # of T_(1-start)[F]
     err = 2.0 * (2 * nc + ne + 4) * EPS  # Horner's rounding bound (module docstring)
     pair = nl == 3 and o0 == 1
-    # Newton steps per root: the closed forms of degrees 1-2 are accurate to a few
-    # ulps, the cubic's guesses (quadratic parts) less
+    # steps per root: the closed forms of degrees 1-2 are accurate to a few ulps, the
+    # cubic's guesses (quadratic parts) less: a Halley step first, then Newton
     steps = 1 if nc <= 3 else 2
     rr = ROOT_RADIUS
     eps = EPS
@@ -222,10 +222,10 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
     def certify(c0, c1, c2, c3, parts, u, index):  # type: ignore[no-untyped-def]
         """``(u, 1 - u, ok)``: the root refined, its distance to the resonance, certified."""
         x = u
-        for _ in range(steps - 1):
+        for _ in range(steps - 1):  # Halley: cubic convergence for one more product
             p, dp = horner(c0, c1, c2, c3, x)
-            x = x - p / dp
-        _, dp = horner(c0, c1, c2, c3, x)  # the last step on the factored p
+            x = x - 2.0 * p * dp / (2.0 * dp * dp - p * (6.0 * c3 * x + 2.0 * c2))
+        _, dp = horner(c0, c1, c2, c3, x)  # the last step, Newton on the factored p
         dx = 1.0 - x
         return check(c0, c1, c2, c3, x, dx, factored(parts, x, dx) / dp, dp, index)
 
@@ -236,16 +236,19 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         no = (nan, nan, False)
         if nc == 2:
             return certify(c0, c1, c2, c3, parts, -c0 / c1, 0), no, no
-        q = 0.5 * (math.sqrt(c1 * c1 - 4.0 * c0 * c2) - c1)  # c1 < 0: q > 0
         if nc == 3:
+            q = 0.5 * (math.sqrt(c1 * c1 - 4.0 * c0 * c2) - c1)  # c1 < 0: q > 0
             r0 = certify(c0, c1, c2, c3, parts, c0 / q, 0) if o0 else no
             r1 = certify(c0, c1, c2, c3, parts, q / c2, 1) if o1 else no
             return r0, r1, no
-        # cubic: the smallest root from the smaller root c0/q of c0 + c1 u + c2 u^2,
-        # the largest from the larger root of c1 + c2 u + c3 u^2 (c2 > 0 > c3;
-        # independent, so the two run side by side), the middle one by deflating p by
-        # the smallest
-        r0 = certify(c0, c1, c2, c3, parts, c0 / q, 0)
+        # cubic: the smallest root from the smaller root c0/q of c0 + c1 u + c2 u^2 (or,
+        # where that has none, from the first Newton step from 0, -c0/c1), the largest
+        # from the larger root of c1 + c2 u + c3 u^2 (c2 > 0 > c3; or -c2/c3, the sum of
+        # the roots), independent, so the two run side by side, and the middle one by
+        # deflating p by the smallest
+        d0 = c1 * c1 - 4.0 * c0 * c2
+        q = 0.5 * (math.sqrt(max(d0, 0.0)) - c1)
+        r0 = certify(c0, c1, c2, c3, parts, c0 / (q if d0 >= 0.0 else -c1), 0)
         u0 = r0[0]
         if o1:
             q1 = c2 + u0 * c3  # deflated: c3 u^2 + q1 u + q0, with q1 > 0 > c3
@@ -255,8 +258,9 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         else:
             r1 = no
         if o2:
-            r2 = certify(c0, c1, c2, c3, parts, -0.5 * (c2 + math.sqrt(
-                c2 * c2 - 4.0 * c1 * c3)) / c3, 2)
+            d2 = c2 * c2 - 4.0 * c1 * c3
+            h = 0.5 * (c2 + math.sqrt(max(d2, 0.0))) if d2 >= 0.0 else c2
+            r2 = certify(c0, c1, c2, c3, parts, -h / c3, 2)
             if pair:  # levels 0 and 2 are both falling: their brackets must be disjoint
                 r2 = (r2[0], r2[1], r2[2] and u0 * (1.0 + rr) < r2[0] * (1.0 - rr))
         else:
@@ -327,19 +331,8 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
             if nc < 3:
                 c2 = 0.0
             # num = k0^2 u^(nz + na) prod a^2 prod b^2, and prod a = f_n, prod b = f_0
-            lead = f0
-            if n == 1:
-                lead *= f1
-            elif n == 2:
-                lead *= f2
-            elif n == 3:
-                lead *= f3
-            elif n == 4:
-                lead *= f4
-            elif n == 5:
-                lead *= f5
-            elif n == 6:
-                lead *= f6
+            # (n = 0: f_0 = 1)
+            lead = f0 * (f0, f1, f2, f3, f4, f5, f6)[n]
             pref = k2 * lead * lead
             z2 = 4.0 * z * z
             parts = (q0, q1, q2, q3, r0, r1, r2, r3, tz)
