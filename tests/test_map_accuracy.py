@@ -17,9 +17,13 @@ import importlib.util
 import mpmath as mp
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from test_vectorised_engine import _sample
 from vibstab.maps import ChainStructure, stability_map
+from vibstab.maps._chain import Params, sq_magnitude
+from vibstab.maps._solve import crossing_polynomials
 
 TOL = 5e-14
 
@@ -102,3 +106,46 @@ def test_near_resonance_crossings_against_mpmath(family, backend):
     errors = {i: abs(float(r.max_gain[i] / ref - 1)) for i, ref in refs.items()}
     worst = max(errors, key=errors.__getitem__)
     assert errors[worst] < TOL, (worst, errors[worst])
+
+
+_POSITIVE = st.floats(min_value=-3.0, max_value=3.0).map(lambda x: 10.0**x)
+
+
+@given(feedback=st.sampled_from(["acceleration", "velocity", "displacement"]),
+       hp=st.integers(0, 4), lp=st.integers(0, 2), zeta=_POSITIVE,
+       corners=st.lists(_POSITIVE, min_size=6, max_size=6), u=_POSITIVE)
+def test_factored_form_is_the_crossing_polynomial(feedback, hp, lp, zeta, corners, u):
+    # T_s[E] = (1 - u) T_s[F] -+ 2 zeta u^(1-s) T_(1-s)[F]: the identity the polish rests
+    # on, against the expanded coefficients, to rounding of the terms
+    s = ChainStructure(feedback, hp, lp)
+    p = Params(np.array([zeta]), tuple(np.array([a]) for a in corners[:hp]),
+               tuple(np.array([b]) for b in corners[hp:hp + lp]), np.zeros(1))
+    c, q, r = crossing_polynomials(s, p)
+    start = 0 if s.quarters_at_zero % 2 == 1 else 1
+
+    def at(coef, x):
+        return sum(ck[0] * x**k for k, ck in enumerate(coef)), sum(
+            abs(ck[0]) * x**k for k, ck in enumerate(coef))
+
+    pc, pa = at(c, u)
+    qv, qa = at(q, u)
+    rv, ra = at(r, u)
+    fac = -2.0 * zeta * u if start == 0 else 2.0 * zeta
+    scale = pa + abs(1.0 - u) * qa + abs(fac) * ra
+    assert abs(pc - ((1.0 - u) * qv + fac * rv)) <= 64 * np.finfo(float).eps * scale
+
+
+def test_polish_stays_inside_the_certified_bracket():
+    # a point that is not a root: the Newton step would leave u (1 -+ 2^-40), so it is
+    # not taken and |L0|^2 is the direct form's at that point
+    s = ChainStructure("velocity", 2, 1)
+    zeta, alphas, betas = np.array([1e-3]), (np.array([3.0]), np.array([7.0])), (np.array([20.0]),)
+    p = Params(zeta, alphas, betas, np.zeros(1))
+    c, q, r = crossing_polynomials(s, p)
+    u = np.array([0.9])
+    sq, u_out = sq_magnitude(s, p, u, c, q, r)
+    assert u_out[0] == 0.9
+    w2 = 0.9
+    direct = 4.0 * w2 / ((1 - w2) ** 2 + 4e-6 * w2) * (9 * w2 / (1 + 9 * w2)) * (
+        49 * w2 / (1 + 49 * w2)) * (400 / (400 + w2))
+    assert sq[0] == pytest.approx(direct, rel=1e-14)
