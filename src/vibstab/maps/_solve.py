@@ -191,6 +191,8 @@ def certify_roots(
             valid &= move | ~live
             live = move & ~(np.abs(un - u) <= 4.0 * _EPS * u)
             u = np.where(move, un, u)
+            if not live.any():  # all converged (the others no longer move)
+                break
         want = 1.0 if index % 2 == 0 else -1.0
         below = sign(u * (1.0 - ROOT_RADIUS))
         above = sign(u * (1.0 + ROOT_RADIUS))
