@@ -21,7 +21,11 @@ on the phase. That needs no ``arctan`` at all, which is what makes it fast:
   a root lies between them. ``p`` has exactly ``d`` positive roots, one per level
   (the phase is strictly decreasing; :mod:`vibstab.maps._chain`), so ``d`` disjoint
   certified brackets locate every root, and their order assigns the levels.
-* ``|L0|^2`` is then evaluated at the root as a product of positive factors.
+* The root is then polished by one Newton step on the crossing polynomial in factored
+  form, applied to ``u`` and to ``1 - u`` separately, which keeps ``|D|^2`` accurate
+  next to a lightly damped resonance (:func:`_polish`,
+  :func:`vibstab.maps._chain.sq_magnitude`), and ``|L0|^2`` is evaluated there as a
+  product of positive factors.
 
 Where a bracket cannot be certified (the closed form was too inaccurate, or the
 degree is above 3), the phase route of the NumPy path is used for that level: a
