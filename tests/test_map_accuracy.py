@@ -4,9 +4,11 @@ Within a few tens of ``zeta`` of the resonance, ``|L0|`` moves by about ``1/|1 -
 relative per unit relative error of the crossing, so a root good to a few ulps, taken
 as it is, gives ``g_max`` to 1e-12 only (zeta = 1e-4). The map paths polish
 ``1 - w^2`` on the factored crossing polynomial (``vibstab.maps._chain.sq_magnitude``);
-these tests hold both backends to 5e-14 of a 40-digit solution of ``Im L0 = 0``, on
+these tests hold both backends to 1e-14 of a 40-digit solution of ``Im L0 = 0``, on
 the configurations of each family's hard sample where ``g_max`` is most sensitive to
 the crossing. Before the polish the same configurations were off by up to 1.8e-12.
+With a delay, the crossing is solved on the phase offset
+(``vibstab.maps._chain.phase_offset``).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from vibstab.maps import ChainStructure, stability_map
 from vibstab.maps._chain import Params, sq_magnitude
 from vibstab.maps._solve import crossing_polynomials
 
-TOL = 5e-14
+TOL = 1e-14
 
 BACKENDS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
 
@@ -149,3 +151,16 @@ def test_polish_stays_inside_the_certified_bracket():
     direct = 4.0 * w2 / ((1 - w2) ** 2 + 4e-6 * w2) * (9 * w2 / (1 + 9 * w2)) * (
         49 * w2 / (1 + 49 * w2)) * (400 / (400 + w2))
     assert sq[0] == pytest.approx(direct, rel=1e-14)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_slow_phase_fast_magnitude_crossing_against_mpmath(backend):
+    # just above a lightly damped resonance with a delay: the phase moves by 0.02 rad per
+    # unit of w while log|L0| moves by 12, so a few ulps of pi in the phase offset moved
+    # g_max by 3e-13 (the NumPy path, before the offset took out its multiples of pi/2)
+    s = ChainStructure("displacement", 2, 0, True)
+    zeta, alphas, tau = 1e-4, [1e4, 125.98715984635771], 1e-3
+    r = stability_map(s, np.array([zeta]), [np.array([a]) for a in alphas], [],
+                      np.array([tau]), backend=backend)
+    ref = _reference(_loop(s, zeta, alphas, [], tau), r.critical_frequency[0])
+    assert abs(float(r.max_gain[0] / ref - 1)) < TOL

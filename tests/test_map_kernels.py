@@ -1,6 +1,6 @@
 """The compiled (numba) map kernels against the NumPy path, and backend selection.
 
-Both paths run the same certified algorithm; the tests hold them to 1e-12 relative
+Both paths run the same certified algorithm; the tests hold them to 1e-13 relative
 on every chain family (the NumPy path is itself checked against the scalar engine,
 closed forms and mpmath in ``test_vectorised_engine.py``).
 """
@@ -22,7 +22,7 @@ from vibstab.maps import ChainStructure, MapResult, engine, stability_map
 
 numba = pytest.importorskip("numba")
 
-RTOL = 1e-12
+RTOL = 1e-13
 
 
 def _both(s: ChainStructure, n: int, seed: int) -> tuple[MapResult, MapResult]:

@@ -164,6 +164,41 @@ def phase(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
     return np.asarray(out)
 
 
+def phase_offset(s: ChainStructure, p: Params, w: FloatArray, level: FloatArray) -> FloatArray:
+    """``phi(w) - level``, with each factor's nearest multiple of pi/2 taken out exactly.
+
+    Notes
+    -----
+    :func:`phase` sums angles of up to pi each, so its rounding error is a few ulps of
+    pi whatever the offset; where the phase moves slowly but ``|L0|`` fast, that error,
+    carried to the crossing (``g/phi'``), moves ``g_max`` by hundreds of times as much.
+    Here the plant's angle is ``m pi/2 + r`` with ``m = 0`` (``1 - w^2 >= 0``) or
+    ``m = 2`` and ``|r| = atan2(2 zeta w, |1 - w^2|)``, and each filter's is
+    ``atan(x)`` (``x <= 1``) or ``pi/2 - atan(1/x)``: every ``r`` is computed with
+    relative accuracy, and the integers ``m`` cancel exactly against
+    ``(A - level/(pi/2))`` before the one product by pi/2. Away from a crossing of the
+    quarter turn, the result is as accurate as :func:`phase`; at one where the
+    multiples cancel (far from the resonance and the corners), it is accurate
+    relative to the remaining angles.
+    """
+    k = np.rint((s.quarters_at_zero * _HALF_PI - level) / _HALF_PI)
+    re = (1.0 - w) * (1.0 + w)
+    r = np.copysign(np.arctan2(2.0 * p.zeta * w, np.abs(re)), re)  # -: above resonance
+    m = 2.0 * np.signbit(re)
+    for a in p.alphas:  # atan(x) or pi/2 - atan(1/x)
+        x = a * w
+        r += np.copysign(np.arctan(np.minimum(x, 1.0 / x)), 1.0 - x)
+        m += x > 1.0
+    for b in p.betas:
+        x = w / b
+        r += np.copysign(np.arctan(np.minimum(x, b / w)), 1.0 - x)
+        m += x > 1.0
+    out = (k - m) * _HALF_PI - r
+    if s.delay:
+        out = out - _TWO_PI * p.tau * w
+    return np.asarray(out)
+
+
 def dphase(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
     """Phase rate ``d phi / d w`` (always < 0).
 

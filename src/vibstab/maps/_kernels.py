@@ -78,6 +78,40 @@ def _phase(a_rad, zeta, al, be, i, tau, w):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
+def _offset(a_rad, zeta, al, be, i, tau, level, w):  # type: ignore[no-untyped-def]
+    """:func:`vibstab.maps._chain.phase_offset` (``phi(w) - level``) and the phase rate."""
+    k = round((a_rad - level) / _HALF_PI)
+    re = (1.0 - w) * (1.0 + w)
+    im = 2.0 * zeta * w
+    rate = -2.0 * zeta * (1.0 + w * w) / (re * re + im * im)
+    if re < 0.0:
+        r = -math.atan2(im, -re)
+        m = 2
+    else:
+        r = math.atan2(im, re)
+        m = 0
+    for kk in range(al.shape[0]):
+        a = al[kk, i]
+        x = a * w
+        if x > 1.0:
+            r -= math.atan(1.0 / x)
+            m += 1
+        else:
+            r += math.atan(x)
+        rate -= a / (1.0 + x * x)
+    for kk in range(be.shape[0]):
+        b = be[kk, i]
+        x = w / b
+        if x > 1.0:
+            r -= math.atan(b / w)
+            m += 1
+        else:
+            r += math.atan(x)
+        rate -= b / (b * b + w * w)
+    return (k - m) * _HALF_PI - r - _TWO_PI * tau * w, rate - _TWO_PI * tau
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
 def _logmag_corrected(nz, k0, zeta, al, be, i, w, g, d):  # type: ignore[no-untyped-def]
     """``log|L0|`` carried from ``w`` to the crossing ``w - g/d`` (first order)."""
     re = (1.0 - w) * (1.0 + w)
@@ -114,8 +148,7 @@ def _bracketed_newton(a_rad, zeta, al, be, i, tau, level, lo, hi, x0):  # type: 
     d = math.nan
     done = False
     for _ in range(200):
-        ph, d = _phase(a_rad, zeta, al, be, i, tau, x)
-        g = ph - level
+        g, d = _offset(a_rad, zeta, al, be, i, tau, level, x)
         if g > 0.0:
             lo = x
         if g < 0.0:

@@ -32,7 +32,7 @@ import numpy as np
 
 from .._tolerances import EPS
 from .._types import FloatArray
-from ._chain import ROOT_RADIUS, ChainStructure, Params, dphase, phase
+from ._chain import ROOT_RADIUS, ChainStructure, Params, dphase, phase_offset
 
 _HALF_PI = 0.5 * math.pi
 _EPS = EPS  # the engine's machine epsilon (vibstab._tolerances)
@@ -252,7 +252,8 @@ def bracketed_newton(
     """Solve ``phi(w) = level`` on ``[lo, hi]`` (``phi(lo) >= level >= phi(hi)``).
 
     Returns ``(w, offset, rate, certified)``; ``offset`` and ``rate`` are
-    ``phi(w) - level`` and ``phi'(w)`` at the returned ``w``.
+    ``phi(w) - level`` (:func:`vibstab.maps._chain.phase_offset`) and ``phi'(w)`` at the
+    returned ``w``.
     """
     n = level.size
     x = np.clip(np.asarray(x0, dtype=float).copy(), lo, hi)
@@ -268,7 +269,7 @@ def bracketed_newton(
             break
         sub = p.take(idx)
         xi = x[idx]
-        g = phase(s, sub, xi) - level[idx]
+        g = phase_offset(s, sub, xi, level[idx])
         d = dphase(s, sub, xi)
         g_out[idx] = g
         d_out[idx] = d
