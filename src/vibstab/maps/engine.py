@@ -226,8 +226,8 @@ def stability_map(
     backend : {"auto", "numba", "numpy"}, optional
         Compiled kernels or NumPy (see :func:`~vibstab.maps.engine.backend`); both give
         the same numbers: on a hard sample (``zeta`` down to 1e-4, ``alpha`` up to 1e4)
-        to 1e-14 relative for rational chains and 3.1e-13 with a delay, and both are
-        within 5e-14 of mpmath where ``g_max`` is most sensitive to the crossing
+        to 1e-14 relative for rational chains and 2e-15 with a delay, and both are
+        within 6e-15 of mpmath where ``g_max`` is most sensitive to the crossing
         (``docs/guide/maps.md``).
 
     Returns
