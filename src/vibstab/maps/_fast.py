@@ -24,20 +24,21 @@ what vectorisation needs:
   the largest from the larger root of ``c_1 + c_2 u + c_3 u^2`` (``p(u)/u`` without
   ``c_0/u``: exact when that term is negligible), so the two chains of work are
   independent, and the middle one from the quadratic left by deflating ``p`` by the
-  smallest.
-* Newton's method on ``p`` polishes each root: one step for degrees 1 and 2 (their
-  closed forms are accurate to a few ulps), two for the cubic. A root is accepted
-  only if it has converged, by the Newton-Kantorovich estimate of the error the last
-  step ``s`` leaves, ``|p''| s^2 / (2 |p'|) <= eps u`` (with ``|p''|`` bounded over the
-  step; [3]_), and ``p`` has certified opposite signs at ``u (1 -+ 2^-40)`` (Horner's
-  rounding bound, as in :func:`vibstab.maps._kernels.rational_kernel`), with the sign
-  below that its rank needs, and for the cubic's levels 0 and 2 disjoint brackets.
-  The guesses only decide the speed: the certificate alone decides correctness.
-* Each certified root is polished by one Newton step on the crossing polynomial in
-  factored form, ``p = (1 - u) T_s[F] -+ 2 zeta u^(1-s) T_(1-s)[F]``, applied to ``u``
-  and to ``delta = 1 - u`` separately, so that ``|D|^2 = delta^2 + 4 zeta^2 u`` keeps
-  its accuracy next to a lightly damped resonance
-  (:func:`vibstab.maps._chain.sq_magnitude` has the analysis).
+  smallest. Where a quadratic part has no real root, ``-c_0/c_1`` (the first Newton
+  step from 0) and ``-c_2/c_3`` (the sum of the roots) stand in.
+* Each root is refined: one Newton step for degrees 1 and 2 (their closed forms are
+  accurate to a few ulps), a Halley step and then a Newton step for the cubic. The last
+  (Newton) step evaluates ``p`` in factored form,
+  ``p = (1 - u) T_s[F] -+ 2 zeta u^(1-s) T_(1-s)[F]``, and is applied to ``u`` and to
+  ``delta = 1 - u`` separately, so that ``|D|^2 = delta^2 + 4 zeta^2 u`` keeps its
+  accuracy next to a lightly damped resonance (:func:`vibstab.maps._chain.sq_magnitude`
+  has the analysis). A root is accepted only if it has converged, by the
+  Newton-Kantorovich estimate of the error the last step ``s`` leaves,
+  ``|p''| s^2 / (2 |p'|) <= eps min(u, |delta|)`` (with ``|p''|`` bounded over the step;
+  [3]_), and ``p`` has certified opposite signs at ``u (1 -+ 2^-40)`` (Horner's rounding
+  bound, as in :func:`vibstab.maps._kernels.rational_kernel`), with the sign below that
+  its rank needs, and for the cubic's levels 0 and 2 disjoint brackets. The guesses
+  only decide the speed: the certificate alone decides correctness.
 * ``g_max^2 = min_k |D_k|^2 |F_k|^2 / |N_k|^2``, a ratio of products of positive
   factors. The coefficients come from ``F = prod(1 + a x) prod(b + x)``, built with
   only its nonzero terms, and ``E = (1 + 2 zeta x + x^2) F``.
