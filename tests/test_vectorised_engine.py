@@ -14,7 +14,7 @@ import pytest
 
 import vibstab as vs
 from vibstab.maps import ChainStructure, stability_map
-from vibstab.maps._chain import Params, logmag, phase
+from vibstab.maps._chain import Params, logmag, phase_offset
 from vibstab.maps._solve import u_polynomial
 from vibstab.maps.engine import BACKEND_ENV
 
@@ -142,7 +142,9 @@ def test_phase_and_magnitude_match_loop():
     w = np.geomspace(1e-3, 1e3, 50)
     l0 = loop.l0(w)
     np.testing.assert_allclose(np.exp(logmag(s, p, w)), np.abs(l0), rtol=1e-13)
-    np.testing.assert_allclose(np.exp(1j * phase(s, p, w)), l0 / np.abs(l0), atol=1e-12)
+    for level in (0.0, -np.pi, 3 * np.pi):  # phi(w) - level, for any multiple of pi
+        np.testing.assert_allclose(np.exp(1j * (phase_offset(s, p, w, level) + level)),
+                                   l0 / np.abs(l0), atol=1e-12)
 
 
 def test_broadcasting_chunking_and_scalars():

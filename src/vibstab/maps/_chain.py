@@ -152,34 +152,26 @@ class Params:
         )
 
 
-def phase(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
-    """Unwrapped phase ``phi(w)`` (see the module docstring)."""
-    out = s.quarters_at_zero * _HALF_PI - np.arctan2(2.0 * p.zeta * w, (1.0 - w) * (1.0 + w))
-    for a in p.alphas:
-        out -= np.arctan(a * w)
-    for b in p.betas:
-        out -= np.arctan(w / b)
-    if s.delay:
-        out -= _TWO_PI * p.tau * w
-    return np.asarray(out)
-
-
-def phase_offset(s: ChainStructure, p: Params, w: FloatArray, level: FloatArray) -> FloatArray:
+def phase_offset(
+    s: ChainStructure, p: Params, w: FloatArray, level: FloatArray | float
+) -> FloatArray:
     """``phi(w) - level``, with each factor's nearest multiple of pi/2 taken out exactly.
 
     Notes
     -----
-    :func:`phase` sums angles of up to pi each, so its rounding error is a few ulps of
-    pi whatever the offset; where the phase moves slowly but ``|L0|`` fast, that error,
-    carried to the crossing (``g/phi'``), moves ``g_max`` by hundreds of times as much.
+    Summed as in ``phi(w)`` (module docstring), angles of up to pi each leave a
+    rounding error of a few ulps of pi whatever the offset; where the phase moves
+    slowly but ``|L0|`` fast, that error, carried to the crossing (``g/phi'``), moves
+    ``g_max`` by hundreds of times as much.
     Here the plant's angle is ``m pi/2 + r`` with ``m = 0`` (``1 - w^2 >= 0``) or
     ``m = 2`` and ``|r| = atan2(2 zeta w, |1 - w^2|)``, and each filter's is
     ``atan(x)`` (``x <= 1``) or ``pi/2 - atan(1/x)``: every ``r`` is computed with
     relative accuracy, and the integers ``m`` cancel exactly against
-    ``(A - level/(pi/2))`` before the one product by pi/2. Away from a crossing of the
-    quarter turn, the result is as accurate as :func:`phase`; at one where the
-    multiples cancel (far from the resonance and the corners), it is accurate
-    relative to the remaining angles.
+    ``(A - level/(pi/2))`` before the one product by pi/2. Where the multiples do not
+    cancel, the result is as accurate as the plain sum; where they do (far from the
+    resonance and the corners), it is accurate relative to the remaining angles. This is
+    the scalar engine's ``phase_offset`` (:mod:`vibstab._factors`), vectorised for one
+    chain structure.
     """
     k = np.rint((s.quarters_at_zero * _HALF_PI - level) / _HALF_PI)
     re = (1.0 - w) * (1.0 + w)

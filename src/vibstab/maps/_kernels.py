@@ -57,27 +57,6 @@ _EPS = EPS  # the engine's machine epsilon (vibstab._tolerances)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
-def _phase(a_rad, zeta, al, be, i, tau, w):  # type: ignore[no-untyped-def]
-    """Phase minus its value at 0 (``a_rad``) and its rate at ``w`` (tau = 0: rational)."""
-    re = (1.0 - w) * (1.0 + w)
-    im = 2.0 * zeta * w
-    ph = a_rad - math.atan2(im, re)
-    rate = -2.0 * zeta * (1.0 + w * w) / (re * re + im * im)
-    for k in range(al.shape[0]):
-        a = al[k, i]
-        aw = a * w
-        ph -= math.atan(aw)
-        rate -= a / (1.0 + aw * aw)
-    for k in range(be.shape[0]):
-        b = be[k, i]
-        ph -= math.atan(w / b)
-        rate -= b / (b * b + w * w)
-    ph -= _TWO_PI * tau * w
-    rate -= _TWO_PI * tau
-    return ph, rate
-
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")  # type: ignore[misc,unused-ignore]
 def _offset(a_rad, zeta, al, be, i, tau, level, w):  # type: ignore[no-untyped-def]
     """:func:`vibstab.maps._chain.phase_offset` (``phi(w) - level``) and the phase rate."""
     k = round((a_rad - level) / _HALF_PI)
@@ -189,8 +168,8 @@ def _generic_level(a_rad, zeta, al, be, i, level, prev):  # type: ignore[no-unty
     lo = max(lo * 1e-3, prev)
     hi = hi * 1e3
     for _ in range(60):
-        low = _phase(a_rad, zeta, al, be, i, 0.0, lo)[0] <= level
-        high = _phase(a_rad, zeta, al, be, i, 0.0, hi)[0] >= level
+        low = _offset(a_rad, zeta, al, be, i, 0.0, level, lo)[0] <= 0.0
+        high = _offset(a_rad, zeta, al, be, i, 0.0, level, hi)[0] >= 0.0
         if not (low or high):
             break
         if low:

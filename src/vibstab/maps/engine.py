@@ -28,7 +28,7 @@ from ._chain import (
     dlogmag,
     logmag,
     monotone_from,
-    phase,
+    phase_offset,
     sq_magnitude,
 )
 from ._solve import (
@@ -485,8 +485,8 @@ def _generic_level(
     hi = np.maximum.reduce(scales) * 1e3
     lo = np.maximum(lo, prev)
     for _ in range(60):
-        low = phase(s, p, lo) <= level
-        high = phase(s, p, hi) >= level
+        low = phase_offset(s, p, lo, level) <= 0.0
+        high = phase_offset(s, p, hi, level) >= 0.0
         if not (np.any(low) or np.any(high)):
             break
         lo = np.where(low, lo / 16.0, lo)
