@@ -23,19 +23,8 @@ import numpy as np
 from vibstab.maps import ChainStructure, stability_map
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-from test_map_accuracy import _loop, _reference
+from test_map_accuracy import _loop, _reference, sensitive
 from test_vectorised_engine import DELAY, RATIONAL, _sample
-
-
-def _sensitive(r, zeta: np.ndarray, k: int) -> list[int]:
-    """The ``k`` most sensitive configurations and ``k`` drawn among the sensitive ones."""
-    fin = np.flatnonzero(np.isfinite(r.max_gain) & np.isfinite(r.critical_frequency))
-    w = r.critical_frequency[fin]
-    d = 1.0 - w * w
-    sens = np.abs(d) / (d * d + 4.0 * zeta[fin] ** 2 * w * w)
-    pool = fin[sens > 30.0]
-    drawn = np.random.default_rng(12).choice(pool, min(k, pool.size), replace=False)
-    return sorted({*fin[np.argsort(-sens)[:k]].tolist(), *drawn.tolist()})
 
 
 def main() -> None:
@@ -57,7 +46,7 @@ def main() -> None:
             if k:
                 zeta, alphas, betas, tau = args
                 err = {"numpy": 0.0, "numba": 0.0}
-                idx = _sensitive(a, zeta, k)
+                idx = sensitive(a, zeta, k)
                 for i in idx:
                     ref = _reference(_loop(s, zeta[i], [x[i] for x in alphas],
                                            [x[i] for x in betas],

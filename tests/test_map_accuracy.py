@@ -70,18 +70,24 @@ def _reference(loop, w0: float) -> mp.mpf:
         return 1 / abs(loop(w))
 
 
-def _hardest(s: ChainStructure, n: int, k: int):
-    """The sample, and ``k`` configurations where g is most sensitive plus ``k`` drawn
-    among those with ``|1 - w^2| / |D|^2 > 30`` (the crossing within ~30 zeta)."""
-    args = _sample(np.random.default_rng(11), s, n)
-    r = stability_map(s, *args, backend="numpy")
+def sensitive(r, zeta: np.ndarray, k: int) -> list[int]:
+    """The ``k`` configurations of map ``r`` where ``g_max`` is most sensitive to the
+    crossing (``|1 - w^2| / |D|^2``), and ``k`` drawn among those where that exceeds 30
+    (the crossing within about 30 zeta of the resonance)."""
     fin = np.flatnonzero(np.isfinite(r.max_gain) & np.isfinite(r.critical_frequency))
     w = r.critical_frequency[fin]
     d = 1.0 - w * w
-    sens = np.abs(d) / (d * d + 4.0 * args[0][fin] ** 2 * w * w)
+    sens = np.abs(d) / (d * d + 4.0 * zeta[fin] ** 2 * w * w)
     pool = fin[sens > 30.0]
     drawn = np.random.default_rng(12).choice(pool, min(k, pool.size), replace=False)
-    return args, r, sorted({*fin[np.argsort(-sens)[:k]].tolist(), *drawn.tolist()})
+    return sorted({*fin[np.argsort(-sens)[:k]].tolist(), *drawn.tolist()})
+
+
+def _hardest(s: ChainStructure, n: int, k: int):
+    """The family's seeded hard sample, its NumPy map and its :func:`sensitive` indices."""
+    args = _sample(np.random.default_rng(11), s, n)
+    r = stability_map(s, *args, backend="numpy")
+    return args, r, sensitive(r, args[0], k)
 
 
 @functools.cache

@@ -226,10 +226,16 @@ def logmag(s: ChainStructure, p: Params, w: FloatArray) -> FloatArray:
     return np.asarray(0.5 * np.log(sq))
 
 
-def _horner(c: list[FloatArray], x: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """``p(x)`` and ``p'(x)`` of ``p = sum c_k x^k`` (``c`` lowest power first)."""
-    if not c:
-        return np.zeros_like(x), np.zeros_like(x)
+def polyval(c: list[FloatArray], x: FloatArray) -> FloatArray:
+    """``p(x)`` of ``p = sum c_k x^k`` (``c`` lowest power first) by Horner's rule."""
+    v = np.zeros_like(x)
+    for ck in reversed(c):
+        v = v * x + ck
+    return v
+
+
+def horner(c: list[FloatArray], x: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``p(x)`` and ``p'(x)`` of ``p = sum c_k x^k`` (``c`` lowest power first, not empty)."""
     v = c[-1] + np.zeros_like(x)
     dv = np.zeros_like(x)
     for ck in reversed(c[:-1]):
@@ -283,16 +289,17 @@ def sq_magnitude(
     accuracy (``p'`` from the coefficients: only its first digits matter). The step
     is taken only where it stays inside the root's certified bracket
     (``ROOT_RADIUS``), and applied to ``u`` and ``delta`` separately: ``1 - delta``
-    would lose ``u``'s relative accuracy far below the resonance. Against mpmath the
-    error on the configurations of the hard sample where ``g_max`` is most sensitive
-    falls from 1.8e-12 to 1.7e-14 (``tests/test_map_accuracy.py``).
+    would lose ``u``'s relative accuracy far below the resonance. Against mpmath, on the
+    rational configurations of the hard sample where ``g_max`` is most sensitive, the
+    error falls from 1.8e-12 to 2.9e-15
+    (``python benchmarks/check_map_backends.py --n 15000 --oracle 20``;
+    ``tests/test_map_accuracy.py`` holds it to 1e-14).
     """
     start = 0 if s.quarters_at_zero % 2 == 1 else 1
     delta = 1.0 - u
-    qu, _ = _horner(q, u)
-    ru, _ = _horner(r, u)
-    pc, dp = _horner(c, u)
-    del pc
+    qu = polyval(q, u)
+    ru = polyval(r, u)
+    _, dp = horner(c, u)
     fac = -2.0 * p.zeta * u if start == 0 else 2.0 * p.zeta
     with np.errstate(divide="ignore", invalid="ignore"):
         step = (delta * qu + fac * ru) / dp

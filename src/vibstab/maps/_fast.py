@@ -239,9 +239,9 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
             return certify(c0, c1, c2, c3, parts, -c0 / c1, 0), no, no
         if nc == 3:
             q = 0.5 * (math.sqrt(c1 * c1 - 4.0 * c0 * c2) - c1)  # c1 < 0: q > 0
-            r0 = certify(c0, c1, c2, c3, parts, c0 / q, 0) if o0 else no
-            r1 = certify(c0, c1, c2, c3, parts, q / c2, 1) if o1 else no
-            return r0, r1, no
+            res0 = certify(c0, c1, c2, c3, parts, c0 / q, 0) if o0 else no
+            res1 = certify(c0, c1, c2, c3, parts, q / c2, 1) if o1 else no
+            return res0, res1, no
         # cubic: the smallest root from the smaller root c0/q of c0 + c1 u + c2 u^2 (or,
         # where that has none, from the first Newton step from 0, -c0/c1), the largest
         # from the larger root of c1 + c2 u + c3 u^2 (c2 > 0 > c3; or -c2/c3, the sum of
@@ -249,24 +249,24 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         # deflating p by the smallest
         d0 = c1 * c1 - 4.0 * c0 * c2
         q = 0.5 * (math.sqrt(max(d0, 0.0)) - c1)
-        r0 = certify(c0, c1, c2, c3, parts, c0 / (q if d0 >= 0.0 else -c1), 0)
-        u0 = r0[0]
+        res0 = certify(c0, c1, c2, c3, parts, c0 / (q if d0 >= 0.0 else -c1), 0)
+        u0 = res0[0]
         if o1:
             q1 = c2 + u0 * c3  # deflated: c3 u^2 + q1 u + q0, with q1 > 0 > c3
             q0 = c1 + u0 * q1
-            r1 = certify(c0, c1, c2, c3, parts, q0 / (-0.5 * (q1 + math.sqrt(
+            res1 = certify(c0, c1, c2, c3, parts, q0 / (-0.5 * (q1 + math.sqrt(
                 q1 * q1 - 4.0 * q0 * c3))), 1)
         else:
-            r1 = no
+            res1 = no
         if o2:
             d2 = c2 * c2 - 4.0 * c1 * c3
             h = 0.5 * (c2 + math.sqrt(max(d2, 0.0))) if d2 >= 0.0 else c2
-            r2 = certify(c0, c1, c2, c3, parts, -h / c3, 2)
+            res2 = certify(c0, c1, c2, c3, parts, -h / c3, 2)
             if pair:  # levels 0 and 2 are both falling: their brackets must be disjoint
-                r2 = (r2[0], r2[1], r2[2] and u0 * (1.0 + rr) < r2[0] * (1.0 - rr))
+                res2 = (res2[0], res2[1], res2[2] and u0 * (1.0 + rr) < res2[0] * (1.0 - rr))
         else:
-            r2 = no
-        return r0, r1, r2
+            res2 = no
+        return res0, res1, res2
 
     key = f"{nz}/{k2!r}/{start}/{nc}/{na}/{nb}/{o0}{o1}{o2}/{nl}"
     for name, helper in (("horner", horner), ("horner4", horner4), ("factored", factored),

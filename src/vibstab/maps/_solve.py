@@ -32,7 +32,7 @@ import numpy as np
 
 from .._tolerances import EPS
 from .._types import FloatArray
-from ._chain import ROOT_RADIUS, ChainStructure, Params, dphase, phase_offset
+from ._chain import ROOT_RADIUS, ChainStructure, Params, dphase, horner, phase_offset
 
 _HALF_PI = 0.5 * math.pi
 _EPS = EPS  # the engine's machine epsilon (vibstab._tolerances)
@@ -144,8 +144,6 @@ def rational_roots(
     return None
 
 
-
-
 def certify_roots(
     c: list[FloatArray], u: FloatArray, index: int, n_ops: int
 ) -> tuple[FloatArray, np.ndarray]:
@@ -181,11 +179,7 @@ def certify_roots(
         live = np.isfinite(u) & (u > 0.0)
         valid = live.copy()
         for _ in range(4):
-            p = c[-1]
-            dp = np.zeros_like(u)
-            for ck in reversed(c[:-1]):
-                dp = dp * u + p
-                p = p * u + ck
+            p, dp = horner(c, u)
             un = u - p / dp
             move = live & np.isfinite(un) & (un > 0.0)
             valid &= move | ~live
