@@ -1,13 +1,18 @@
-"""A/B timing of the SIMD map kernels against those of an earlier revision; prints JSON.
+"""A/B timing of the SIMD map kernels: against an earlier revision, or by interleave; JSON.
 
     python benchmarks/ab_simd_kernel.py [--against REV] [--n N] [--calls K]
+    python benchmarks/ab_simd_kernel.py --interleave 1 4 [--n N] [--calls K]
 
-Loads ``src/vibstab/maps/_fast.py`` as it was at git revision ``REV`` (default
-``ef026cc``, the second session's final kernel) next to the current one, and times both
-kernels alone (no engine, outputs reused) on the same ``N`` configurations of each
-rational chain of ``benchmarks/bench_map.py``, alternating, ``K`` calls each. The JSON
-has the minimum time per configuration of each, their ratio, and the largest relative
-difference in ``g_max``. Run from a git checkout.
+The first form loads ``src/vibstab/maps/_fast.py`` as it was at git revision ``REV``
+(default ``ef026cc``, the second session's final kernel) next to the current one. The
+second times the current kernels compiled (afresh, not from numba's cache) with each
+number of vectors per loop iteration (:data:`vibstab.maps._fast.INTERLEAVE`); the first
+count is the baseline. Each kernel runs alone (no engine, outputs reused) on the same
+``N`` configurations of each rational chain of ``benchmarks/bench_map.py``,
+alternating, ``K`` calls each. The JSON has the minimum time per configuration of each,
+their ratios to the baseline, the configurations each declined, and the largest relative
+difference in ``g_max`` and in the critical frequency from the baseline. The first form
+needs a git checkout.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
@@ -47,16 +53,27 @@ def _load_revision(rev: str, folder: Path):
     return module
 
 
+def _interleaved(s: ChainStructure, count: int) -> Any:
+    """The current kernel of ``s`` compiled afresh (uncached) with ``count`` vectors."""
+    from numba import njit
+
+    kernel = _fast.kernel_for(s)
+    assert kernel is not None
+    fresh = njit(nogil=True, error_model="numpy")(kernel.dispatcher.py_func)
+    return _fast.SimdKernel(fresh, count)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--against", default="ef026cc")
+    ap.add_argument("--interleave", type=int, nargs="+", default=None)
     ap.add_argument("--n", type=int, default=1 << 18)
     ap.add_argument("--calls", type=int, default=15)
     args = ap.parse_args()
     n = args.n
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        old = _load_revision(args.against, Path(tmp))
+        old = None if args.interleave else _load_revision(args.against, Path(tmp))
         for f, hp, lp, delay in bench_map.CASES:
             if delay:
                 continue
@@ -64,7 +81,10 @@ def main() -> None:
             zeta, alphas, betas, _ = bench_map.sample(np.random.default_rng(1), s, n)
             al = tuple(alphas) or (zeta,)
             be = tuple(betas) or (zeta,)
-            kernels = {"old": old.kernel_for(s), "new": _fast.kernel_for(s)}
+            if old is not None:
+                kernels = {"old": old.kernel_for(s), "new": _fast.kernel_for(s)}
+            else:
+                kernels = {f"interleave_{c}": _interleaved(s, c) for c in args.interleave}
             outs = {k: (np.empty(n), np.empty(n), np.empty(n, dtype=bool)) for k in kernels}
             times: dict[str, list[float]] = {k: [] for k in kernels}
             for k, kernel in kernels.items():
@@ -75,11 +95,17 @@ def main() -> None:
                     kernel(zeta, al, be, *outs[k])
                     times[k].append(time.perf_counter() - t0)
             ns = {k: min(t) / n * 1e9 for k, t in times.items()}
-            rows.append({"structure": s.describe(), "old_ns": ns["old"], "new_ns": ns["new"],
-                         "new_over_old": ns["new"] / ns["old"],
-                         "declined": [int(outs[k][2].sum()) for k in kernels],
-                         "max_rel_diff_max_gain": float(np.max(np.abs(
-                             outs["new"][0] / outs["old"][0] - 1.0)))})
+            base = next(iter(kernels))
+            g0, w0, _ = outs[base]
+            rows.append({
+                "structure": s.describe(),
+                "ns": ns,
+                "over_baseline": {k: ns[k] / ns[base] for k in kernels},
+                "declined": {k: int(outs[k][2].sum()) for k in kernels},
+                "max_rel_diff_max_gain": max(float(np.max(np.abs(o[0] / g0 - 1.0)))
+                                             for o in outs.values()),
+                "max_rel_diff_critical_frequency": max(float(np.max(np.abs(o[1] / w0 - 1.0)))
+                                                       for o in outs.values())})
     print(json.dumps({"command": "python benchmarks/ab_simd_kernel.py " + " ".join(sys.argv[1:]),
                       "configurations": n, "calls": args.calls, "results": rows}, indent=1))
 

@@ -246,7 +246,8 @@ def test_simd_kernel_is_cached_across_processes(tmp_path):
         "k = kernel_for(ChainStructure('acceleration', 1))\n"
         "z = np.array([0.05]); a = (np.array([10.0]),)\n"
         "k(z, a, (z,), np.empty(1), np.empty(1), np.empty(1, dtype=bool))\n"
-        "print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))\n"
+        "d = k.dispatcher\n"
+        "print(sum(d.stats.cache_hits.values()), sum(d.stats.cache_misses.values()))\n"
     )
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -266,3 +267,57 @@ def test_broadcast_inputs_reach_the_kernels_as_arrays_of_their_own():
     grid = stability_map(ChainStructure("velocity", 2), zeta, [alpha, alpha], backend="numba")
     ref = stability_map(ChainStructure("velocity", 2), zeta, [alpha, alpha], backend="numpy")
     _assert_same(ref, grid)
+
+
+def test_simd_kernel_interleaving_changes_no_result():
+    # four vectors per loop iteration change which configurations share an iteration,
+    # never the operations on one: bit for bit the results of one vector (the cubic,
+    # with a length that leaves a remainder after the interleaved loop)
+    from numba import njit
+
+    from vibstab.maps import _fast
+
+    s = ChainStructure("velocity", 2, 2)
+    kernel = _fast.kernel_for(s)
+    assert kernel is not None and kernel.interleave == _fast.INTERLEAVE > 1
+    one = _fast.SimdKernel(njit(nogil=True, error_model="numpy")(kernel.dispatcher.py_func), 1)
+    zeta, alphas, betas, _ = _sample(np.random.default_rng(5), s, 1037)
+    outs = []
+    for k in (kernel, one):
+        g, w, todo = np.empty(zeta.size), np.empty(zeta.size), np.empty(zeta.size, dtype=bool)
+        k(zeta, tuple(alphas), tuple(betas), g, w, todo)
+        outs.append((g, w, todo))
+    for a, b in zip(*outs, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_simd_kernel_interleaving_is_seen_by_no_other_compilation(tmp_path):
+    # the LLVM option is set only while a SIMD kernel compiles: a function compiled after
+    # one (here with 3 vectors, which no default picks) has the machine code it had
+    # before, and the option does change that function's code while it is set
+    code = (
+        "import numpy as np, numba\n"
+        "from vibstab.maps import ChainStructure, _fast\n"
+        "def f(x, y, out):\n"
+        "    for i in range(x.size):\n"
+        "        out[i] = x[i] / (1.0 + y[i] * y[i])\n"
+        "def asm():\n"
+        "    g = numba.njit(error_model='numpy')(f)\n"
+        "    g(np.ones(3), np.ones(3), np.ones(3))\n"
+        "    return next(iter(g.inspect_asm().values())).count('divpd')\n"
+        "before = asm()\n"
+        "with _fast._interleaving(3):\n"
+        "    forced = asm()\n"
+        "d = _fast.kernel_for(ChainStructure('velocity', 2, 2)).dispatcher\n"
+        "k = _fast.SimdKernel(numba.njit(error_model='numpy')(d.py_func), 3)\n"
+        "z = np.array([0.05]); a = (np.array([10.0]), np.array([10.0]))\n"
+        "k(z, a, (np.array([50.0]), np.array([50.0])), np.empty(1), np.empty(1),\n"
+        "  np.empty(1, dtype=bool))\n"
+        "print(before, forced, asm())\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env=env).stdout.split()
+    before, forced, after = (int(x) for x in out)
+    assert after == before
+    assert forced != before

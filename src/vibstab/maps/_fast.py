@@ -47,6 +47,16 @@ A configuration whose roots are not certified (or whose products leave
 ``[1e-200, 1e200]``) is flagged in ``todo``; the caller computes it with
 :func:`vibstab.maps._kernels.rational_kernel`.
 
+Each kernel is compiled with LLVM's loop vectoriser told to interleave
+:data:`INTERLEAVE` vectors per iteration (``-force-vector-interleave``). Its cost
+model keeps one vector for bodies this long, and each configuration is a long chain
+of dependent divisions, square roots and Horner steps, so one vector leaves the core
+waiting on their latency; independent vectors side by side fill it. The option is set
+only while one of these kernels is compiled, under numba's compiler lock, and reset
+after, so no other compilation in the process sees it. It changes which
+configurations share an iteration, never the operations on one: the results are
+bit for bit those of one vector.
+
 References
 ----------
 .. [1] N. J. Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed.,
@@ -62,7 +72,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 from numba import njit  # type: ignore[import-untyped,unused-ignore]
@@ -70,8 +80,11 @@ from numba import njit  # type: ignore[import-untyped,unused-ignore]
 from .._tolerances import EPS
 from ._chain import ROOT_RADIUS, ChainStructure
 
+INTERLEAVE = 4
+"""Vectors per loop iteration (``benchmarks/ab_simd_kernel.py --interleave`` measures it)."""
 
-def kernel_for(s: ChainStructure) -> Callable[..., Any] | None:
+
+def kernel_for(s: ChainStructure) -> SimdKernel | None:
     """The kernel of rational chain structure ``s``, or None if it has none.
 
     Parameters
@@ -81,7 +94,7 @@ def kernel_for(s: ChainStructure) -> Callable[..., Any] | None:
 
     Returns
     -------
-    callable or None
+    SimdKernel or None
         :func:`fast_rational_kernel` of the structure; None for a delay, a chain with
         no odd level, or one with more than three levels (no closed form).
 
@@ -105,7 +118,7 @@ def kernel_for(s: ChainStructure) -> Callable[..., Any] | None:
 def fast_rational_kernel(
     nz: int, k0: float, start: int, nc: int, na: int, nb: int,
     odd: tuple[int, int, int], n_levels: int,
-) -> Callable[..., Any]:
+) -> SimdKernel:
     """The compiled kernel of one rational chain structure with ``nc - 1 <= 3``.
 
     Parameters
@@ -128,7 +141,7 @@ def fast_rational_kernel(
 
     Returns
     -------
-    callable
+    SimdKernel
         ``kernel(zeta, alphas, betas, gmax, crit, todo) -> declined``: 1-D float arrays,
         tuples of them (one array per filter; pass any one-array tuple when there is
         no filter of a kind), and outputs written in place (``todo`` boolean).
@@ -137,7 +150,54 @@ def fast_rational_kernel(
     """
     if not 2 <= nc <= 4 or n_levels != nc - 1:
         raise ValueError(f"closed forms need 1 to 3 levels (nc={nc}, n_levels={n_levels})")
-    return _build(nz, k0 * k0, start, nc, na, nb, odd[0], odd[1], odd[2], n_levels)
+    return SimdKernel(_build(nz, k0 * k0, start, nc, na, nb, odd[0], odd[1], odd[2],
+                             n_levels), INTERLEAVE)
+
+
+@contextlib.contextmanager
+def _interleaving(count: int) -> Iterator[None]:
+    """LLVM's loop vectoriser interleaves ``count`` vectors, for this compilation only.
+
+    Holds numba's compiler lock, so that no other compilation (in any thread) runs
+    while the option is set; ``0``, restored after, is LLVM's default (its cost model).
+    """
+    import llvmlite.binding as llvm  # type: ignore[import-untyped,unused-ignore]
+    from numba.core.compiler_lock import (  # type: ignore[import-untyped,unused-ignore]
+        global_compiler_lock,
+    )
+
+    with global_compiler_lock:
+        llvm.set_option("vibstab", f"-force-vector-interleave={count}")
+        try:
+            yield
+        finally:
+            llvm.set_option("vibstab", "-force-vector-interleave=0")
+
+
+class SimdKernel:
+    """A kernel of :func:`fast_rational_kernel`, compiled on first use with ``interleave``.
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+        The jitted kernel (``cache=True``: a compiled version is loaded from numba's
+        cache where there is one, and the option then plays no part).
+    interleave : int
+        Vectors per loop iteration for LLVM's loop vectoriser (see the module docstring).
+    """
+
+    def __init__(self, dispatcher: Any, interleave: int) -> None:
+        self.dispatcher = dispatcher
+        self.interleave = interleave
+
+    def __call__(self, *args: Any) -> int:
+        """Run the kernel on ``args``; compile it for their types first if needed."""
+        d = self.dispatcher
+        types = tuple(d.typeof_pyval(a) for a in args)
+        if types not in d.overloads:
+            with _interleaving(self.interleave):
+                d.compile(types)
+        return int(d(*args))
 
 
 def _stable_uuid(dispatcher: Any, name: str) -> None:
