@@ -175,29 +175,49 @@ def _vibstab() -> str:
 
 
 def run_cli(repeat: int, rng) -> dict:
-    """``vibstab map`` on the issue's 1e6 map, end to end, vs python-control."""
+    """``vibstab map`` on the issue's 1e6 map, end to end, vs python-control.
+
+    Also the same map's computation and NetCDF writing alone: ``write_map`` in this
+    process, once the backend is loaded (numba: its cached kernel; NumPy), each repeat.
+    """
+    from vibstab.maps.dataset import parse_spec
+    from vibstab.maps.stream import write_map
+
     s = ChainStructure("velocity", 3)
     zeta, alphas, _, _ = sample(rng, s, 200)
     systems = [loop_at(s, zeta, alphas, [], None, i).to_control() for i in range(200)]
-    rows: dict[str, list[float]] = {"cli_cpu": [], "cli_wall": [], "ctrl_cpu": [],
-                                    "ctrl_wall": []}
+    grid = {"zeta": parse_spec("--zeta", CLI_MAP[CLI_MAP.index("--zeta") + 1], "zeta"),
+            "alpha": parse_spec("--alpha", CLI_MAP[CLI_MAP.index("--alpha") + 1], "alpha")}
+    n = grid["zeta"].size * grid["alpha"].size
+    rows: dict[str, list[float]] = {k: [] for k in (
+        "cli_cpu", "cli_wall", "ctrl_cpu", "ctrl_wall", "numba_cpu", "numpy_cpu")}
     with tempfile.TemporaryDirectory() as folder:
         out = os.path.join(folder, "m.nc")
         _child([_vibstab(), *CLI_MAP, "--out", out])  # numba cache warm
+        for b in ("numba", "numpy"):  # load the backends
+            write_map(out, "velocity", highpass=3, backend=b, **grid)
         for _ in range(repeat):
             cpu, wall, text = _child([_vibstab(), *CLI_MAP, "--out", out])
-            rows["cli_cpu"].append(cpu / 1e6)
-            rows["cli_wall"].append(wall / 1e6)
+            rows["cli_cpu"].append(cpu / n)
+            rows["cli_wall"].append(wall / n)
+            for b in ("numba", "numpy"):
+                t0 = time.process_time()
+                write_map(out, "velocity", highpass=3, backend=b, **grid)
+                rows[f"{b}_cpu"].append((time.process_time() - t0) / n)
             cpu, wall = control_per_config(systems)
             rows["ctrl_cpu"].append(cpu)
             rows["ctrl_wall"].append(wall)
     res = {"command": "vibstab " + " ".join(CLI_MAP) + " --out m.nc", "last_output": text.strip(),
-           "cli_s_cpu": spread([1e6 * t for t in rows["cli_cpu"]]),
-           "cli_s_wall": spread([1e6 * t for t in rows["cli_wall"]]),
+           "cli_s_cpu": spread([n * t for t in rows["cli_cpu"]]),
+           "cli_s_wall": spread([n * t for t in rows["cli_wall"]]),
            "python_control_us_per_config_cpu": spread([1e6 * t for t in rows["ctrl_cpu"]])}
     for clock in ("cpu", "wall"):
         res[f"ratio_vs_python_control_{clock}"] = spread(
             [c / m for c, m in zip(rows[f"ctrl_{clock}"], rows[f"cli_{clock}"], strict=True)])
+    for b in ("numba", "numpy"):
+        res[f"write_map_in_process_{b}_s_cpu"] = spread([n * t for t in rows[f"{b}_cpu"]])
+        res[f"write_map_in_process_{b}_ratio_vs_python_control_cpu"] = spread(
+            [c / m for c, m in zip(rows["ctrl_cpu"], rows[f"{b}_cpu"], strict=True)])
     return res
 
 

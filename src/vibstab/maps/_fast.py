@@ -5,8 +5,10 @@ numbers of filters, which levels are odd multiples of pi): the structure is froz
 into the kernel as constants, so the loops over the filters unroll, every branch
 of the per-configuration body folds to a select, and LLVM [2]_ vectorises the loop over
 configurations (four doubles per AVX2 instruction on x86-64). No fast-math flag is
-set: fused multiply-adds measured no faster, and the kernel then rounds as the NumPy
-path does (the two agree to 1e-14 in ``benchmarks/check_map_backends.py --n 15000``).
+set: fused multiply-adds (``fastmath={"contract"}``) measured at most 10 % faster (the
+cubic; elsewhere within this machine's noise), and without them the kernel rounds as
+the NumPy path does (the two agree to 1e-14 in
+``benchmarks/check_map_backends.py --n 15000``).
 Each compiled structure is cached on disk by numba (``cache=True``; closures are
 cached by the values of their constants), so the compilation is paid once per install.
 
@@ -48,14 +50,16 @@ A configuration whose roots are not certified (or whose products leave
 :func:`vibstab.maps._kernels.rational_kernel`.
 
 Each kernel is compiled with LLVM's loop vectoriser told to interleave
-:data:`INTERLEAVE` vectors per iteration (``-force-vector-interleave``). Its cost
-model keeps one vector for bodies this long, and each configuration is a long chain
-of dependent divisions, square roots and Horner steps, so one vector leaves the core
-waiting on their latency; independent vectors side by side fill it. The option is set
-only while one of these kernels is compiled, under numba's compiler lock, and reset
-after, so no other compilation in the process sees it. It changes which
-configurations share an iteration, never the operations on one: the results are
-bit for bit those of one vector.
+:data:`INTERLEAVE` vectors per iteration (``-force-vector-interleave``; [4]_). Its cost
+model keeps one vector for bodies this long, and one configuration is a long chain of
+dependent divisions, square roots and Horner steps: with one vector in flight the core
+waits on their latency, with four side by side it keeps its arithmetic units busy.
+``python benchmarks/ab_simd_kernel.py --interleave 1 4`` measured the kernels 0.61-0.98x
+as long as with one vector (the cubic 0.74x, the four-filter chains 0.61-0.67x). The
+option is set only while one of these kernels is compiled, under numba's compiler lock,
+and reset after, so no other compilation in the process sees it. It changes which
+configurations share an iteration, never the operations on one: the results are bit
+for bit those of one vector.
 
 References
 ----------
@@ -65,6 +69,9 @@ References
    analysis & transformation", CGO 2004 (the loop vectoriser numba relies on).
 .. [3] J. M. Ortega and W. C. Rheinboldt, *Iterative Solution of Nonlinear Equations
    in Several Variables*, SIAM, 2000, Sec. 12.6 (the Newton-Kantorovich theorem).
+.. [4] The LLVM Project, "Auto-Vectorization in LLVM",
+   https://llvm.org/docs/Vectorizers.html (interleaving, and the options that force
+   the vectorisation and interleave counts).
 """
 
 from __future__ import annotations
@@ -81,7 +88,8 @@ from .._tolerances import EPS
 from ._chain import ROOT_RADIUS, ChainStructure
 
 INTERLEAVE = 4
-"""Vectors per loop iteration (``benchmarks/ab_simd_kernel.py --interleave`` measures it)."""
+"""Vectors per loop iteration of the SIMD kernels (``benchmarks/ab_simd_kernel.py
+--interleave`` measures the choice)."""
 
 
 def kernel_for(s: ChainStructure) -> SimdKernel | None:
