@@ -59,8 +59,7 @@ def _interleaved(s: ChainStructure, count: int) -> Any:
 
     kernel = _fast.kernel_for(s)
     assert kernel is not None
-    fresh = njit(nogil=True, error_model="numpy")(kernel.dispatcher.py_func)
-    return _fast.SimdKernel(fresh, count)
+    return _fast.interleaved(njit(nogil=True, error_model="numpy")(kernel.py_func), count)
 
 
 def main() -> None:

@@ -246,8 +246,7 @@ def test_simd_kernel_is_cached_across_processes(tmp_path):
         "k = kernel_for(ChainStructure('acceleration', 1))\n"
         "z = np.array([0.05]); a = (np.array([10.0]),)\n"
         "k(z, a, (z,), np.empty(1), np.empty(1), np.empty(1, dtype=bool))\n"
-        "d = k.dispatcher\n"
-        "print(sum(d.stats.cache_hits.values()), sum(d.stats.cache_misses.values()))\n"
+        "print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))\n"
     )
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -280,7 +279,7 @@ def test_simd_kernel_interleaving_changes_no_result():
     s = ChainStructure("velocity", 2, 2)
     kernel = _fast.kernel_for(s)
     assert kernel is not None and kernel.interleave == _fast.INTERLEAVE > 1
-    one = _fast.SimdKernel(njit(nogil=True, error_model="numpy")(kernel.dispatcher.py_func), 1)
+    one = _fast.interleaved(njit(nogil=True, error_model="numpy")(kernel.py_func), 1)
     zeta, alphas, betas, _ = _sample(np.random.default_rng(5), s, 1037)
     outs = []
     for k in (kernel, one):
@@ -294,7 +293,8 @@ def test_simd_kernel_interleaving_changes_no_result():
 def test_simd_kernel_interleaving_is_seen_by_no_other_compilation(tmp_path):
     # the LLVM option is set only while a SIMD kernel compiles: a function compiled after
     # one (here with 3 vectors, which no default picks) has the machine code it had
-    # before, and the option does change that function's code while it is set
+    # before, the option does change that function's code while it is set, and the
+    # kernel's compilation hook applies it (3 vectors against 1)
     code = (
         "import numpy as np, numba\n"
         "from vibstab.maps import ChainStructure, _fast\n"
@@ -308,16 +308,20 @@ def test_simd_kernel_interleaving_is_seen_by_no_other_compilation(tmp_path):
         "before = asm()\n"
         "with _fast._interleaving(3):\n"
         "    forced = asm()\n"
-        "d = _fast.kernel_for(ChainStructure('velocity', 2, 2)).dispatcher\n"
-        "k = _fast.SimdKernel(numba.njit(error_model='numpy')(d.py_func), 3)\n"
+        "d = _fast.kernel_for(ChainStructure('velocity', 2, 2))\n"
         "z = np.array([0.05]); a = (np.array([10.0]), np.array([10.0]))\n"
-        "k(z, a, (np.array([50.0]), np.array([50.0])), np.empty(1), np.empty(1),\n"
-        "  np.empty(1, dtype=bool))\n"
-        "print(before, forced, asm())\n"
+        "counts = []\n"
+        "for n in (3, 1):\n"
+        "    k = _fast.interleaved(numba.njit(error_model='numpy')(d.py_func), n)\n"
+        "    k(z, a, (np.array([50.0]), np.array([50.0])), np.empty(1), np.empty(1),\n"
+        "      np.empty(1, dtype=bool))\n"
+        "    counts.append(next(iter(k.inspect_asm().values())).count('divpd'))\n"
+        "print(before, forced, asm(), *counts)\n"
     )
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, env=env).stdout.split()
-    before, forced, after = (int(x) for x in out)
+    before, forced, after, kernel_3, kernel_1 = (int(x) for x in out)
     assert after == before
     assert forced != before
+    assert kernel_3 != kernel_1  # the hook applies the option to the kernel

@@ -92,7 +92,7 @@ INTERLEAVE = 4
 --interleave`` measures the choice)."""
 
 
-def kernel_for(s: ChainStructure) -> SimdKernel | None:
+def kernel_for(s: ChainStructure) -> Callable[..., Any] | None:
     """The kernel of rational chain structure ``s``, or None if it has none.
 
     Parameters
@@ -102,7 +102,7 @@ def kernel_for(s: ChainStructure) -> SimdKernel | None:
 
     Returns
     -------
-    SimdKernel or None
+    callable or None
         :func:`fast_rational_kernel` of the structure; None for a delay, a chain with
         no odd level, or one with more than three levels (no closed form).
 
@@ -126,7 +126,7 @@ def kernel_for(s: ChainStructure) -> SimdKernel | None:
 def fast_rational_kernel(
     nz: int, k0: float, start: int, nc: int, na: int, nb: int,
     odd: tuple[int, int, int], n_levels: int,
-) -> SimdKernel:
+) -> Callable[..., Any]:
     """The compiled kernel of one rational chain structure with ``nc - 1 <= 3``.
 
     Parameters
@@ -149,7 +149,7 @@ def fast_rational_kernel(
 
     Returns
     -------
-    SimdKernel
+    callable
         ``kernel(zeta, alphas, betas, gmax, crit, todo) -> declined``: 1-D float arrays,
         tuples of them (one array per filter; pass any one-array tuple when there is
         no filter of a kind), and outputs written in place (``todo`` boolean).
@@ -158,8 +158,8 @@ def fast_rational_kernel(
     """
     if not 2 <= nc <= 4 or n_levels != nc - 1:
         raise ValueError(f"closed forms need 1 to 3 levels (nc={nc}, n_levels={n_levels})")
-    return SimdKernel(_build(nz, k0 * k0, start, nc, na, nb, odd[0], odd[1], odd[2],
-                             n_levels), INTERLEAVE)
+    return interleaved(_build(nz, k0 * k0, start, nc, na, nb, odd[0], odd[1], odd[2],
+                              n_levels), INTERLEAVE)
 
 
 @contextlib.contextmanager
@@ -182,30 +182,39 @@ def _interleaving(count: int) -> Iterator[None]:
             llvm.set_option("vibstab", "-force-vector-interleave=0")
 
 
-class SimdKernel:
-    """A kernel of :func:`fast_rational_kernel`, compiled on first use with ``interleave``.
+def interleaved(dispatcher: Any, count: int) -> Callable[..., Any]:
+    """``dispatcher``, which from now on compiles with ``count`` vectors per iteration.
+
+    numba's dispatcher calls its ``_compile_for_args`` when no compiled version matches
+    the arguments' types; it is wrapped here in :func:`_interleaving`, so a call costs
+    nothing more once compiled. A version loaded from numba's cache was compiled so
+    too. Where numba has no such hook the kernel is still correct, only compiled with
+    LLVM's own choice.
 
     Parameters
     ----------
     dispatcher : numba dispatcher
-        The jitted kernel (``cache=True``: a compiled version is loaded from numba's
-        cache where there is one, and the option then plays no part).
-    interleave : int
-        Vectors per loop iteration for LLVM's loop vectoriser (see the module docstring).
+        A jitted kernel.
+    count : int
+        Vectors per loop iteration for LLVM's loop vectoriser (module docstring).
+
+    Returns
+    -------
+    numba dispatcher
+        The same object, with ``interleave = count``.
     """
+    kernel: Callable[..., Any] = dispatcher
+    compile_for_args = getattr(dispatcher, "_compile_for_args", None)
+    if compile_for_args is None:  # another numba: LLVM's own choice
+        return kernel
 
-    def __init__(self, dispatcher: Any, interleave: int) -> None:
-        self.dispatcher = dispatcher
-        self.interleave = interleave
+    def compile_interleaved(*args: Any, **kws: Any) -> Any:
+        with _interleaving(count):
+            return compile_for_args(*args, **kws)
 
-    def __call__(self, *args: Any) -> int:
-        """Run the kernel on ``args``; compile it for their types first if needed."""
-        d = self.dispatcher
-        types = tuple(d.typeof_pyval(a) for a in args)
-        if types not in d.overloads:
-            with _interleaving(self.interleave):
-                d.compile(types)
-        return int(d(*args))
+    dispatcher._compile_for_args = compile_interleaved
+    dispatcher.interleave = count
+    return kernel
 
 
 def _stable_uuid(dispatcher: Any, name: str) -> None:
