@@ -59,7 +59,7 @@ def _interleaved(s: ChainStructure, count: int) -> Any:
 
     kernel = _fast.kernel_for(s)
     assert kernel is not None
-    return _fast.interleaved(njit(nogil=True, error_model="numpy")(kernel.py_func), count)
+    return _fast.interleaved(njit(nogil=True, **_fast.JIT_OPTIONS)(kernel.py_func), count)
 
 
 def main() -> None:

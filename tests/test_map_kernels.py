@@ -279,7 +279,7 @@ def test_simd_kernel_interleaving_changes_no_result():
     s = ChainStructure("velocity", 2, 2)
     kernel = _fast.kernel_for(s)
     assert kernel is not None and kernel.interleave == _fast.INTERLEAVE > 1
-    one = _fast.interleaved(njit(nogil=True, error_model="numpy")(kernel.py_func), 1)
+    one = _fast.interleaved(njit(nogil=True, **_fast.JIT_OPTIONS)(kernel.py_func), 1)
     zeta, alphas, betas, _ = _sample(np.random.default_rng(5), s, 1037)
     outs = []
     for k in (kernel, one):
@@ -312,7 +312,7 @@ def test_simd_kernel_interleaving_is_seen_by_no_other_compilation(tmp_path):
         "z = np.array([0.05]); a = (np.array([10.0]), np.array([10.0]))\n"
         "counts = []\n"
         "for n in (3, 1):\n"
-        "    k = _fast.interleaved(numba.njit(error_model='numpy')(d.py_func), n)\n"
+        "    k = _fast.interleaved(numba.njit(**_fast.JIT_OPTIONS)(d.py_func), n)\n"
         "    k(z, a, (np.array([50.0]), np.array([50.0])), np.empty(1), np.empty(1),\n"
         "      np.empty(1, dtype=bool))\n"
         "    counts.append(next(iter(k.inspect_asm().values())).count('divpd'))\n"

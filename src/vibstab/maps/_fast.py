@@ -4,11 +4,13 @@
 numbers of filters, which levels are odd multiples of pi): the structure is frozen
 into the kernel as constants, so the loops over the filters unroll, every branch
 of the per-configuration body folds to a select, and LLVM [2]_ vectorises the loop over
-configurations (four doubles per AVX2 instruction on x86-64). No fast-math flag is
-set: fused multiply-adds (``fastmath={"contract"}``) measured at most 10 % faster (the
-cubic; elsewhere within this machine's noise), and without them the kernel rounds as
-the NumPy path does (the two agree to 1e-14 in
-``benchmarks/check_map_backends.py --n 15000``).
+configurations (four doubles per AVX2 instruction on x86-64). The only fast-math flag
+is ``contract``: LLVM may fuse a product and a sum into one multiply-add, rounded once
+(where the processor has them), which makes the cubic's kernel 12 % faster
+(:data:`JIT_OPTIONS`). Every bound below holds for it, since a fused operation rounds
+less; nothing reassociates, and infinities and NaNs keep their meaning, so the checks
+on them stand. The kernels and the NumPy path then round differently, and agree to
+1e-14 (``benchmarks/check_map_backends.py --n 15000``).
 Each compiled structure is cached on disk by numba (``cache=True``; closures are
 cached by the values of their constants), so the compilation is paid once per install.
 
@@ -86,6 +88,10 @@ from numba import njit  # type: ignore[import-untyped,unused-ignore]
 
 from .._tolerances import EPS
 from ._chain import ROOT_RADIUS, ChainStructure
+
+JIT_OPTIONS: dict[str, Any] = {"error_model": "numpy", "fastmath": {"contract"}}
+"""numba's options for the SIMD kernels: NumPy's floating-point semantics (no exception
+on a division by zero) and fused multiply-adds (module docstring)."""
 
 INTERLEAVE = 4
 """Vectors per loop iteration of the SIMD kernels (``benchmarks/ab_simd_kernel.py
@@ -231,7 +237,7 @@ def _stable_uuid(dispatcher: Any, name: str) -> None:
 
 
 def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
-           o0: int, o1: int, o2: int, nl: int) -> Callable[..., Any]:
+           o0: int, o1: int, o2: int, nl: int) -> Any:
     """Compile the kernel with the structure frozen in (see :func:`fast_rational_kernel`)."""
     ne = 3 + na + nb
     n = na + nb  # degree of F
@@ -245,7 +251,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
     rr = ROOT_RADIUS
     eps = EPS
 
-    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    @njit(inline="always", **JIT_OPTIONS)  # type: ignore[misc,unused-ignore]
     def horner(c0, c1, c2, c3, u):  # type: ignore[no-untyped-def]
         if nc == 4:
             return ((c3 * u + c2) * u + c1) * u + c0, (3.0 * c3 * u + 2.0 * c2) * u + c1
@@ -253,7 +259,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
             return (c2 * u + c1) * u + c0, 2.0 * c2 * u + c1
         return c1 * u + c0, c1
 
-    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    @njit(inline="always", **JIT_OPTIONS)  # type: ignore[misc,unused-ignore]
     def horner4(h0, h1, h2, h3, nh, u):  # type: ignore[no-untyped-def]
         if nh == 4:
             return ((h3 * u + h2) * u + h1) * u + h0
@@ -263,7 +269,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
             return h1 * u + h0
         return h0 if nh == 1 else 0.0
 
-    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    @njit(inline="always", **JIT_OPTIONS)  # type: ignore[misc,unused-ignore]
     def factored(parts, x, dx):  # type: ignore[no-untyped-def]
         """``p(x)`` as ``dx T_s[F](x) -+ 2 zeta x^(1-s) T_(1-s)[F](x)``, ``dx = 1 - x``.
 
@@ -275,7 +281,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         return (dx * horner4(q0, q1, q2, q3, nq, x)
                 + (-tz * x if start == 0 else tz) * horner4(r0, r1, r2, r3, nr, x))
 
-    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    @njit(inline="always", **JIT_OPTIONS)  # type: ignore[misc,unused-ignore]
     def check(c0, c1, c2, c3, x, dx, st, dp, index):  # type: ignore[no-untyped-def]
         """``(u, 1 - u, ok)`` after the last Newton step ``st`` from ``x``, certified."""
         u2 = x - st
@@ -296,7 +302,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         want = 1.0 if index % 2 == 0 else -1.0
         return u2, d2, done and fine and want * below > bound and -want * above > bound
 
-    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    @njit(inline="always", **JIT_OPTIONS)  # type: ignore[misc,unused-ignore]
     def certify(c0, c1, c2, c3, parts, u, index):  # type: ignore[no-untyped-def]
         """``(u, 1 - u, ok)``: the root refined, its distance to the resonance, certified."""
         x = u
@@ -307,7 +313,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
         dx = 1.0 - x
         return check(c0, c1, c2, c3, x, dx, factored(parts, x, dx) / dp, dp, index)
 
-    @njit(inline="always", error_model="numpy")  # type: ignore[misc,unused-ignore]
+    @njit(inline="always", **JIT_OPTIONS)  # type: ignore[misc,unused-ignore]
     def roots(c0, c1, c2, c3, parts):  # type: ignore[no-untyped-def]
         """The certified roots (ascending) that the odd levels need: ``(u, delta, ok)`` x 3."""
         nan = math.nan
@@ -350,7 +356,7 @@ def _build(nz: int, k2: float, start: int, nc: int, na: int, nb: int,
                          ("check", check), ("certify", certify), ("roots", roots)):
         _stable_uuid(helper, f"vibstab.maps._fast:{name}:{key}")
 
-    @njit(cache=True, nogil=True, error_model="numpy")  # type: ignore[misc,unused-ignore]
+    @njit(cache=True, nogil=True, **JIT_OPTIONS)  # type: ignore[misc,unused-ignore]
     def kernel(zeta, al, be, gmax, crit, todo):  # type: ignore[no-untyped-def]
         valid = True  # every input finite and > 0 (the caller names the culprit if not)
         declined = 0
