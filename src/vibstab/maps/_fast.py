@@ -56,8 +56,8 @@ Each kernel is compiled with LLVM's loop vectoriser told to interleave
 model keeps one vector for bodies this long, and one configuration is a long chain of
 dependent divisions, square roots and Horner steps: with one vector in flight the core
 waits on their latency, with four side by side it keeps its arithmetic units busy.
-``python benchmarks/ab_simd_kernel.py --interleave 1 4`` measured the kernels 0.61-0.98x
-as long as with one vector (the cubic 0.74x, the four-filter chains 0.61-0.67x). The
+``python benchmarks/ab_simd_kernel.py --interleave 1 4`` measured the kernels 0.72-1.00x
+as long as with one vector (the cubic 0.72x, the four-filter chains 0.83-0.84x). The
 option is set only while one of these kernels is compiled, under numba's compiler lock,
 and reset after, so no other compilation in the process sees it. It changes which
 configurations share an iteration, never the operations on one: the results are bit
