@@ -179,6 +179,8 @@ def run_cli(repeat: int, rng) -> dict:
 
     Also the same map's computation and NetCDF writing alone: ``write_map`` in this
     process, once the backend is loaded (numba: its cached kernel; NumPy), each repeat.
+    Every timed run writes a new file (the previous one is deleted before the clock
+    starts).
     """
     from vibstab.maps.dataset import parse_spec
     from vibstab.maps.stream import write_map
@@ -197,10 +199,13 @@ def run_cli(repeat: int, rng) -> dict:
         for b in ("numba", "numpy"):  # load the backends
             write_map(out, "velocity", highpass=3, backend=b, **grid)
         for _ in range(repeat):
+            # each writes a new file: deleting the last one (freeing its pages) is untimed
+            os.remove(out)
             cpu, wall, text = _child([_vibstab(), *CLI_MAP, "--out", out])
             rows["cli_cpu"].append(cpu / n)
             rows["cli_wall"].append(wall / n)
             for b in ("numba", "numpy"):
+                os.remove(out)
                 t0 = time.process_time()
                 write_map(out, "velocity", highpass=3, backend=b, **grid)
                 rows[f"{b}_cpu"].append((time.process_time() - t0) / n)
