@@ -1,13 +1,14 @@
 """A/B timing of the SIMD map kernels: against an earlier revision, or by interleave; JSON.
 
     python benchmarks/ab_simd_kernel.py [--against REV] [--n N] [--calls K]
-    python benchmarks/ab_simd_kernel.py --interleave 1 4 [--n N] [--calls K]
+    python benchmarks/ab_simd_kernel.py --interleave 1 4 [--without-contract] [--n N] [--calls K]
 
 The first form loads ``src/vibstab/maps/_fast.py`` as it was at git revision ``REV``
 (default ``ef026cc``, the second session's final kernel) next to the current one. The
 second times the current kernels compiled (afresh, not from numba's cache) with each
 number of vectors per loop iteration (:data:`vibstab.maps._fast.INTERLEAVE`); the first
-count is the baseline. Each kernel runs alone (no engine, outputs reused) on the same
+count is the baseline; ``--without-contract`` adds each count compiled without fused
+multiply-adds (``fastmath`` off). Each kernel runs alone (no engine, outputs reused) on the same
 ``N`` configurations of each rational chain of ``benchmarks/bench_map.py``,
 alternating, ``K`` calls each. The JSON has the minimum time per configuration of each,
 their ratios to the baseline, the configurations each declined, and the largest relative
@@ -53,19 +54,21 @@ def _load_revision(rev: str, folder: Path):
     return module
 
 
-def _interleaved(s: ChainStructure, count: int) -> Any:
+def _interleaved(s: ChainStructure, count: int, contract: bool = True) -> Any:
     """The current kernel of ``s`` compiled afresh (uncached) with ``count`` vectors."""
     from numba import njit
 
     kernel = _fast.kernel_for(s)
     assert kernel is not None
-    return _fast.interleaved(njit(nogil=True, **_fast.JIT_OPTIONS)(kernel.py_func), count)
+    options = {**_fast.JIT_OPTIONS, **({} if contract else {"fastmath": False})}
+    return _fast.interleaved(njit(nogil=True, **options)(kernel.py_func), count)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--against", default="ef026cc")
     ap.add_argument("--interleave", type=int, nargs="+", default=None)
+    ap.add_argument("--without-contract", action="store_true")
     ap.add_argument("--n", type=int, default=1 << 18)
     ap.add_argument("--calls", type=int, default=15)
     args = ap.parse_args()
@@ -84,6 +87,9 @@ def main() -> None:
                 kernels = {"old": old.kernel_for(s), "new": _fast.kernel_for(s)}
             else:
                 kernels = {f"interleave_{c}": _interleaved(s, c) for c in args.interleave}
+                if args.without_contract:
+                    kernels.update({f"interleave_{c}_without_contract": _interleaved(s, c, False)
+                                    for c in args.interleave})
             outs = {k: (np.empty(n), np.empty(n), np.empty(n, dtype=bool)) for k in kernels}
             times: dict[str, list[float]] = {k: [] for k in kernels}
             for k, kernel in kernels.items():

@@ -6,11 +6,13 @@ into the kernel as constants, so the loops over the filters unroll, every branch
 of the per-configuration body folds to a select, and LLVM [2]_ vectorises the loop over
 configurations (four doubles per AVX2 instruction on x86-64). The only fast-math flag
 is ``contract``: LLVM may fuse a product and a sum into one multiply-add, rounded once
-(where the processor has them), which makes the cubic's kernel 12 % faster
-(:data:`JIT_OPTIONS`). Every bound below holds for it, since a fused operation rounds
-less; nothing reassociates, and infinities and NaNs keep their meaning, so the checks
-on them stand. The kernels and the NumPy path then round differently, and agree to
-1e-14 (``benchmarks/check_map_backends.py --n 15000``).
+(where the processor has them; :data:`JIT_OPTIONS`). Without them the kernels take
+1.00-1.10x as long, the cubic 1.10x
+(``python benchmarks/ab_simd_kernel.py --interleave 4 --without-contract``). Every
+bound below holds for it, since a fused operation rounds less; nothing reassociates,
+and infinities and NaNs keep their meaning, so the checks on them stand. The kernels
+and the NumPy path then round differently, and agree to 1e-14
+(``benchmarks/check_map_backends.py --n 15000``).
 Each compiled structure is cached on disk by numba (``cache=True``; closures are
 cached by the values of their constants), so the compilation is paid once per install.
 
